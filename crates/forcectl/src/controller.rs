@@ -21,7 +21,7 @@ use crate::error::{ConfigError, Rule};
 use crate::guard::{Guard, GuardConfig, GuardFault};
 use crate::hybrid::Selection;
 use crate::law::{ForceLaw, LawInput};
-use crate::sensor::{Conditioner, ConditionerConfig, SensorFault};
+use crate::sensor::{Conditioned, Conditioner, ConditionerConfig, SensorFault};
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("ForceController");
@@ -163,6 +163,53 @@ impl<T: Scalar, L: ForceLaw<T, N>, const N: usize, const M: usize> ForceControll
     #[inline]
     pub fn step(&mut self, input: &ControllerInput<T, N, M>) -> ControllerOutput<T, N> {
         let conditioned = self.conditioner.step(&input.raw, &input.gravity);
+        self.finish(input, conditioned)
+    }
+
+    /// One main tick on a sample that carries the sensor's sequence number
+    /// (see [`Conditioner::step_sequenced`]): as [`step`](Self::step), and a
+    /// sample whose number is the previous one's — the sensor delivered
+    /// nothing new, a dropout — is [`Fault::Sensor`]`(`[`SensorFault::Stale`]`)`
+    /// on the tick it arrives: the law is not stepped and the last command
+    /// is held, as for any faulted sample. The next new sample continues the
+    /// law where it stopped.
+    ///
+    /// Without the number the caller could only re-send the old reading,
+    /// which the law would take for a valid one: an integrating law keeps
+    /// integrating the last error for the whole dropout while the true force
+    /// moves on, and the stuck check sees it only after `stuck_samples`.
+    ///
+    /// ```
+    /// use forcectl::controller::{ControllerInput, Fault, ForceController, ForceControllerConfig};
+    /// use forcectl::{ConditionerConfig, GuardConfig, IncrementalPi, IncrementalPiConfig, OutputLimits, Selection, SensorFault};
+    /// use nalgebra::Vector1;
+    /// let v = Vector1::<f64>::new;
+    /// let cfg = ForceControllerConfig {
+    ///     conditioner: ConditionerConfig { range: v(200.0), saturation: v(200.0), deadband: v(0.0), bias: v(0.0), stuck_samples: 0 },
+    ///     selection: Selection::new([1]).unwrap(),
+    ///     guard: GuardConfig { max_speed: v(1.0), max_deviation: v(0.1), max_force: v(150.0), period: 0.01 },
+    ///     contact_threshold: v(1.0),
+    /// };
+    /// let limits = OutputLimits { max: v(1.0), max_rate: v(1.0), period: 0.01 };
+    /// let pi = IncrementalPi::new(IncrementalPiConfig { gain: v(0.002), xi: v(0.5), limits }).unwrap();
+    /// let mut ctl = ForceController::new(cfg, pi).unwrap();
+    /// let input = ControllerInput { raw: v(2.0), gravity: v(0.0), force_ref: v(10.0), path: v(0.0), position: v(0.0), velocity: v(0.0) };
+    /// let first = ctl.step_sequenced(&input, 1);
+    /// assert_eq!(first.fault, None);
+    /// // The same sample again: stale, the command holds.
+    /// let again = ctl.step_sequenced(&input, 1);
+    /// assert_eq!(again.fault, Some(Fault::Sensor(SensorFault::Stale { channel: 0 })));
+    /// assert_eq!(again.command, first.command);
+    /// ```
+    #[inline]
+    pub fn step_sequenced(&mut self, input: &ControllerInput<T, N, M>, sequence: u32) -> ControllerOutput<T, N> {
+        let conditioned = self.conditioner.step_sequenced(&input.raw, &input.gravity, sequence);
+        self.finish(input, conditioned)
+    }
+
+    /// The rest of a main tick once the sample is conditioned.
+    #[inline]
+    fn finish(&mut self, input: &ControllerInput<T, N, M>, conditioned: Conditioned<T, M>) -> ControllerOutput<T, N> {
         let force = self.selection.forces(&conditioned.value);
         let contact = self.contact(&force);
         if let Some(fault) = conditioned.fault {
@@ -206,6 +253,16 @@ impl<T: Scalar, L: ForceLaw<T, N>, const N: usize, const M: usize> ForceControll
     /// The law, mutably (to arm adaptation, retune gains).
     pub fn law_mut(&mut self) -> &mut L {
         &mut self.law
+    }
+
+    /// The conditioner (for its state: last good value, stale samples).
+    pub fn conditioner(&self) -> &Conditioner<T, M> {
+        &self.conditioner
+    }
+
+    /// The guard (for its state: the held command, a latched stop).
+    pub fn guard(&self) -> &Guard<T, N> {
+        &self.guard
     }
 
     /// The conditioner (to set the bias after a calibration).

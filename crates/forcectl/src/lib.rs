@@ -67,12 +67,12 @@ pub use guard::{Guard, GuardConfig, GuardFault, Guarded};
 pub use hybrid::Selection;
 pub use sensor::{
     BiasCalibration, BiasCalibrationConfig, Calibration, CalibrationStatus, Conditioned, Conditioner,
-    ConditionerConfig, Refusal, SensorFault, ToolGravity, ToolGravityConfig, ToolIdentification,
-    ToolIdentificationConfig, ToolModel,
+    ConditionerConfig, CrossCheck, CrossCheckConfig, Refusal, SensorFault, ToolGravity, ToolGravityConfig,
+    ToolIdentification, ToolIdentificationConfig, ToolModel,
 };
 
 // Split main/axis timing.
 pub use timing::{
     AxisLink, AxisLinkConfig, DelayLine, DelayLineConfig, Interpolator, InterpolatorConfig, KnotVelocity, SetPoint,
-    TimingConfig,
+    TickFault, TickMonitor, TickMonitorConfig, TimingConfig,
 };

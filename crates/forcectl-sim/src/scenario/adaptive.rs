@@ -18,8 +18,8 @@ use forcectl::law::{ForceLaw, IncrementalPi, IncrementalPiConfig, OutputLimits};
 use forcectl::timing::{AxisLink, SetPoint};
 use forcectl::validate::Check;
 use forcectl::{
-    AdaptiveGainConfig, ConditionerConfig, ConfigError, ControllerInput, ForceController, ForceControllerConfig,
-    GuardConfig, Interval, Rule, Selection, StiffnessEstimatorConfig,
+    AdaptiveGainConfig, ConditionerConfig, ConfigError, ControllerInput, ControllerOutput, ForceController,
+    ForceControllerConfig, GuardConfig, Interval, Rule, Selection, StiffnessEstimatorConfig,
 };
 use nalgebra::Vector1;
 
@@ -395,7 +395,10 @@ impl Probe for Adaptive<f64, IncrementalPi<f64, 1>, 1> {
     }
 }
 
-/// Runs the scenario.
+/// Runs the scenario, with the controller's sensor range, guard and rate
+/// limits out of the way ([`ControllerLimits::OUT_OF_THE_WAY`]) and nothing
+/// perturbed: [`run_adaptive_with`]`(sc, &ControllerLimits::OUT_OF_THE_WAY,
+/// &mut Unperturbed)`.
 ///
 /// Errors: the scenario's own fields (block `"AdaptiveScenario"`:
 /// `duration_ns` at least one main period, every reference force > 0 and
@@ -415,6 +418,160 @@ impl Probe for Adaptive<f64, IncrementalPi<f64, 1>, 1> {
 /// assert!((r.last("estimate_n_per_rad") / 1400.0 - 1.0).abs() < 0.02);
 /// ```
 pub fn run_adaptive(sc: &AdaptiveScenario) -> Result<AdaptiveResult, ConfigError> {
+    run_adaptive_with(sc, &ControllerLimits::OUT_OF_THE_WAY, &mut Unperturbed)
+}
+
+/// The limits of the controller that [`run_adaptive_with`] builds: the
+/// conditioner's measuring range and stuck check, the guard's speed and
+/// force limits (per the one force axis, in its units: N, rad/s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerLimits {
+    /// The conditioner's measuring range (and saturation), N: a reading
+    /// with `|F|` above it is a sensor fault.
+    pub sensor_range: f64,
+    /// The conditioner's stuck check: identical readings in a row that make
+    /// a fault (0: off).
+    pub stuck_samples: u32,
+    /// The guard's largest commanded speed, rad/s.
+    pub max_speed: f64,
+    /// The guard's force stop, N.
+    pub max_force: f64,
+}
+
+impl ControllerLimits {
+    /// The limits of the stiffness experiments: range and force stop at
+    /// 10⁴ N, speed at 10⁵ rad/s, no stuck check, so that a limit cycle
+    /// shows as the paper's simulation shows it rather than as a stop.
+    pub const OUT_OF_THE_WAY: Self = Self { sensor_range: 1e4, stuck_samples: 0, max_speed: 1e5, max_force: 1e4 };
+}
+
+/// When a main tick runs, relative to its slot `k T_m` on the scheduler.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum MainTiming {
+    /// At its slot.
+    OnTime,
+    /// This many ns after its slot (an overrun of the main loop): the sample
+    /// is read, the controller runs and the set-point is handed over then,
+    /// at the first plant step at or after it. A delay of a main period or
+    /// more counts as [`MainTiming::Skipped`].
+    Late(u64),
+    /// Not at all: no sample, no controller step, no hand-over.
+    Skipped,
+}
+
+/// What becomes of the set-point a main tick hands over to the axis CPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Handover {
+    /// Handed over at once (into the exchange's delay line).
+    OnTime,
+    /// Handed over this many ns later, at the first plant step at or after
+    /// it (before the next main tick's hand-over in any case).
+    Late(u64),
+    /// Never handed over.
+    Lost,
+}
+
+/// One sample as the main CPU reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// The reading, N.
+    pub value: f64,
+    /// Its sequence number (see [`ForceController::step_sequenced`]).
+    pub sequence: u32,
+}
+
+/// What a [`Perturbation`] sees of one main tick, after the controller ran.
+#[derive(Clone, Copy, Debug)]
+pub struct MainTickView<'a> {
+    /// When the tick ran, ns.
+    pub t_ns: u64,
+    /// The sample the controller was given.
+    pub sample: Sample,
+    /// The true contact force at the tick, N (the plant's, before the
+    /// anti-alias filter and any perturbation).
+    pub true_force: f64,
+    /// The joint position at the tick, rad.
+    pub position: f64,
+    /// The joint's state `(q, ω, z)` ([`JointPlant::state`]); `None` on a
+    /// `Tf` plant.
+    pub joint: Option<[f64; 3]>,
+    /// The controller's output of the tick.
+    pub output: &'a ControllerOutput<f64, 1>,
+    /// The force reference of the tick, N.
+    pub force_ref: f64,
+}
+
+/// A perturbation of the closed loop of [`run_adaptive_with`], called at
+/// the points where a fault can enter: when a main tick runs, what it reads,
+/// what it hands over, where the surface is, and after the controller
+/// ran (where a supervisor may act on the controller). It also observes the
+/// axis set-points and the true contact force. Every method has a default
+/// that perturbs nothing, so a fault implements only what it touches.
+///
+/// On a [`StepPlant::Tf`] there is no split timing: `main_timing` and
+/// `handover` are not called, `axis_tick` neither, `surface_shift` and
+/// `plant_step` are called once per main tick.
+pub trait Perturbation {
+    /// When the main tick of slot `slot_ns` runs (called at the slot).
+    fn main_timing(&mut self, _slot_ns: u64) -> MainTiming {
+        MainTiming::OnTime
+    }
+
+    /// The sample the main tick at `t_ns` reads, given what a healthy
+    /// sensor delivers: `reading` (the anti-aliased force, N) with a new
+    /// sequence number `sequence`.
+    fn sample(&mut self, _t_ns: u64, reading: f64, sequence: u32) -> Sample {
+        Sample { value: reading, sequence }
+    }
+
+    /// Called after the controller's step at every main tick; may act on
+    /// the controller (clear a stop, re-engage) and may replace the command
+    /// that is handed over (`Some(q_d)`, rad; e.g. to hold the robot).
+    fn supervise<L: ForceLaw<f64, 1>>(
+        &mut self,
+        _view: &MainTickView<'_>,
+        _ctl: &mut ForceController<f64, L, 1, 1>,
+    ) -> Option<f64> {
+        None
+    }
+
+    /// What becomes of the set-point handed over at `t_ns`.
+    fn handover(&mut self, _t_ns: u64) -> Handover {
+        Handover::OnTime
+    }
+
+    /// At every axis tick: the axis set-point and the link's starvation
+    /// ([`AxisLink::starved_ns`]).
+    fn axis_tick(&mut self, _t_ns: u64, _setpoint: &SetPoint<f64, 1>, _starved_ns: Option<u64>) {}
+
+    /// How far the surface has moved away from the joint at `t_ns`, rad
+    /// (the contact point is displaced by it; 0: where it was).
+    fn surface_shift(&mut self, _t_ns: u64) -> f64 {
+        0.0
+    }
+
+    /// After every plant step: the true contact force at `t_ns`, N.
+    fn plant_step(&mut self, _t_ns: u64, _force: f64) {}
+}
+
+/// The [`Perturbation`] that perturbs nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Unperturbed;
+
+impl Perturbation for Unperturbed {}
+
+/// Runs the scenario with the controller limits `limits` and the
+/// perturbation `perturbation` (fault injection).
+///
+/// The controller is stepped with [`ForceController::step_sequenced`] on the
+/// sample of [`Perturbation::sample`]; unperturbed, every sample is new, and
+/// the run is [`run_adaptive`]'s. Errors as [`run_adaptive`], and the
+/// `Conditioner` and `Guard` refuse non-positive limits.
+pub fn run_adaptive_with<P: Perturbation>(
+    sc: &AdaptiveScenario,
+    limits: &ControllerLimits,
+    perturbation: &mut P,
+) -> Result<AdaptiveResult, ConfigError> {
     let main_ns = match &sc.plant {
         StepPlant::Tf(p) => p.period_ns(),
         StepPlant::Joint(j) => j.link.timing.main_period_ns,
@@ -443,13 +600,16 @@ pub fn run_adaptive(sc: &AdaptiveScenario) -> Result<AdaptiveResult, ConfigError
 
     let period = main_ns as f64 * 1e-9;
     let v = Vector1::new;
-    let limits = OutputLimits { max: v(sc.max_command), max_rate: v(sc.max_rate), period };
-    let pi =
-        IncrementalPi::<f64, 1>::new(IncrementalPiConfig { gain: v(sc.design.gain), xi: v(sc.design.xi), limits })?;
-    let cfg = controller_config(period, sc.contact_threshold);
+    let output = OutputLimits { max: v(sc.max_command), max_rate: v(sc.max_rate), period };
+    let pi = IncrementalPi::<f64, 1>::new(IncrementalPiConfig {
+        gain: v(sc.design.gain),
+        xi: v(sc.design.xi),
+        limits: output,
+    })?;
+    let cfg = controller_config(period, sc.contact_threshold, limits);
     let surface = Surface::new(sc.design.nominal_stiffness, sc.change)?;
     match sc.gain_mode {
-        GainMode::Fixed => simulate(sc, ForceController::new(cfg, pi)?, surface),
+        GainMode::Fixed => simulate(sc, ForceController::new(cfg, pi)?, surface, perturbation),
         GainMode::Adaptive => {
             let k0 = sc.design.k0();
             let gain = AdaptiveGainConfig {
@@ -460,29 +620,37 @@ pub fn run_adaptive(sc: &AdaptiveScenario) -> Result<AdaptiveResult, ConfigError
             };
             let mut law = Adaptive::new(pi, sc.estimator, gain)?;
             law.arm();
-            simulate(sc, ForceController::new(cfg, law)?, surface)
+            simulate(sc, ForceController::new(cfg, law)?, surface, perturbation)
         }
     }
 }
 
-/// The controller around one force axis read on one sensor channel, with
-/// the sensor range, guard and rate limits out of the way.
-fn controller_config(period: f64, contact_threshold: f64) -> ForceControllerConfig<f64, 1, 1> {
+/// The controller around one force axis read on one sensor channel.
+fn controller_config(
+    period: f64,
+    contact_threshold: f64,
+    limits: &ControllerLimits,
+) -> ForceControllerConfig<f64, 1, 1> {
     let v = Vector1::new;
     ForceControllerConfig {
         conditioner: ConditionerConfig {
-            range: v(1e4),
-            saturation: v(1e4),
+            range: v(limits.sensor_range),
+            saturation: v(limits.sensor_range),
             deadband: v(0.0),
             bias: v(0.0),
-            stuck_samples: 0,
+            stuck_samples: limits.stuck_samples,
         },
         selection: match Selection::new([1]) {
             Ok(s) => s,
             // One axis on channel 1 of a one-channel sensor: always valid.
             Err(e) => unreachable!("FSEL 1 refused: {e}"),
         },
-        guard: GuardConfig { max_speed: v(1e5), max_deviation: v(1.0), max_force: v(1e4), period },
+        guard: GuardConfig {
+            max_speed: v(limits.max_speed),
+            max_deviation: v(1.0),
+            max_force: v(limits.max_force),
+            period,
+        },
         contact_threshold: v(contact_threshold),
     }
 }
@@ -491,38 +659,47 @@ fn reference_at(steps: &[ReferenceStep], t_ns: u64) -> f64 {
     steps.iter().take_while(|s| s.at_ns <= t_ns).last().map_or(0.0, |s| s.force)
 }
 
-struct Recorder<'a, L> {
+struct Recorder<'a, L, P> {
     ctl: ForceController<f64, L, 1, 1>,
     sc: &'a AdaptiveScenario,
     trace: Trace,
     position_filter: Option<LowPass<f64, 1>>,
+    perturbation: &'a mut P,
+    /// Sequence number of the next new sample.
+    sequence: u32,
 }
 
-impl<L: ForceLaw<f64, 1> + Probe> Recorder<'_, L> {
-    /// One main tick: the controller's command; records the row.
-    fn main_tick(&mut self, t_ns: u64, force: f64, position: f64, surface: &Surface) -> f64 {
+impl<L: ForceLaw<f64, 1> + Probe, P: Perturbation> Recorder<'_, L, P> {
+    /// One main tick at `t_ns`: the sample, the controller, the supervisor;
+    /// records the row and returns the command to hand over.
+    fn main_tick(&mut self, t_ns: u64, reading: f64, true_force: f64, plant: Plant, surface: &Surface) -> f64 {
         let v = Vector1::new;
         let f_d = reference_at(&self.sc.reference, t_ns);
+        let position = plant.position;
         let seen = match &mut self.position_filter {
             Some(lp) => lp.step(&v(position))[0],
             None => position,
         };
+        let sample = self.perturbation.sample(t_ns, reading, self.sequence);
+        self.sequence = self.sequence.wrapping_add(1);
         let input = ControllerInput {
-            raw: v(force),
+            raw: v(sample.value),
             gravity: v(0.0),
             force_ref: v(f_d),
             path: v(0.0),
             position: v(seen),
             velocity: v(0.0),
         };
-        let out = self.ctl.step(&input);
-        let q_d = out.command[0];
+        let out = self.ctl.step_sequenced(&input, sample.sequence);
+        let view =
+            MainTickView { t_ns, sample, true_force, position, joint: plant.joint, output: &out, force_ref: f_d };
+        let q_d = self.perturbation.supervise(&view, &mut self.ctl).unwrap_or(out.command[0]);
         let [estimate, gain, lambda, covariance, updating] = self.ctl.law().probe();
         let contact = if surface.contact.in_contact() { 1.0 } else { 0.0 };
         let row = [
             t_ns as f64 * 1e-9,
             f_d,
-            force,
+            sample.value,
             q_d,
             position,
             contact,
@@ -538,10 +715,28 @@ impl<L: ForceLaw<f64, 1> + Probe> Recorder<'_, L> {
     }
 }
 
-fn simulate<L: ForceLaw<f64, 1> + Probe>(
+/// The plant as a main tick sees it.
+#[derive(Clone, Copy)]
+struct Plant {
+    position: f64,
+    joint: Option<[f64; 3]>,
+}
+
+impl Plant {
+    fn tf(position: f64) -> Self {
+        Self { position, joint: None }
+    }
+
+    fn joint(plant: &JointPlant) -> Self {
+        Self { position: plant.position(), joint: Some(plant.state()) }
+    }
+}
+
+fn simulate<L: ForceLaw<f64, 1> + Probe, P: Perturbation>(
     sc: &AdaptiveScenario,
     ctl: ForceController<f64, L, 1, 1>,
     mut surface: Surface,
+    perturbation: &mut P,
 ) -> Result<AdaptiveResult, ConfigError> {
     let period = match &sc.plant {
         StepPlant::Tf(p) => p.period_ns(),
@@ -552,7 +747,8 @@ fn simulate<L: ForceLaw<f64, 1> + Probe>(
         Some(pole) => Some(LowPass::new(LowPassConfig { pole, period })?),
         None => None,
     };
-    let mut rec = Recorder { ctl, sc, trace: Trace::new(&ADAPTIVE_COLUMNS), position_filter };
+    let mut rec =
+        Recorder { ctl, sc, trace: Trace::new(&ADAPTIVE_COLUMNS), position_filter, perturbation, sequence: 0 };
     match &sc.plant {
         StepPlant::Tf(p) => {
             let mut plant = p.clone();
@@ -561,9 +757,11 @@ fn simulate<L: ForceLaw<f64, 1> + Probe>(
             while t < sc.duration_ns {
                 // Strictly proper: y(k) is known before u(k).
                 let y = plant.output();
-                surface.schedule(t, y)?;
-                let force = surface.update(t, y);
-                let q_d = rec.main_tick(t, force, y, &surface);
+                let q = y - rec.perturbation.surface_shift(t);
+                surface.schedule(t, q)?;
+                let force = surface.update(t, q);
+                rec.perturbation.plant_step(t, force);
+                let q_d = rec.main_tick(t, force, force, Plant::tf(y), &surface);
                 plant.step(q_d);
                 t += period;
             }
@@ -575,8 +773,17 @@ fn simulate<L: ForceLaw<f64, 1> + Probe>(
     Ok(AdaptiveResult { trace: rec.trace, loss_times_s: surface.losses, max_force })
 }
 
-fn joint<L: ForceLaw<f64, 1> + Probe>(
-    rec: &mut Recorder<'_, L>,
+/// Work of the main side that a perturbation has put off to a later time.
+#[derive(Clone, Copy, Debug, Default)]
+struct Pending {
+    /// A late main tick: when it runs.
+    main: Option<u64>,
+    /// A late hand-over: when, and the command.
+    handover: Option<(u64, f64)>,
+}
+
+fn joint<L: ForceLaw<f64, 1> + Probe, P: Perturbation>(
+    rec: &mut Recorder<'_, L, P>,
     j: &SplitJoint,
     surface: &mut Surface,
 ) -> Result<(), ConfigError> {
@@ -597,22 +804,80 @@ fn joint<L: ForceLaw<f64, 1> + Probe>(
     plant.reset(0.0, 0.0);
     let mut force = surface.update(0, plant.position());
     let duration = rec.sc.duration_ns;
+    let mut pending = Pending::default();
+    // The main side at `t`: the controller, then the hand-over of its command.
+    let main = |rec: &mut Recorder<'_, L, P>,
+                link: &mut AxisLink<f64, 1, EXCHANGE_CAPACITY>,
+                pending: &mut Pending,
+                t: u64,
+                reading: f64,
+                force: f64,
+                plant: &JointPlant,
+                surface: &Surface| {
+        let q_d = rec.main_tick(t, reading, force, Plant::joint(plant), surface);
+        if let Some((_, q)) = pending.handover.take() {
+            // A late hand-over still due goes first.
+            link.main_tick(t, &SetPoint::at_rest(Vector1::new(q)));
+        }
+        match rec.perturbation.handover(t) {
+            Handover::OnTime => link.main_tick(t, &SetPoint::at_rest(Vector1::new(q_d))),
+            Handover::Late(d) => pending.handover = Some((t.saturating_add(d), q_d)),
+            Handover::Lost => {}
+        }
+    };
+    // Work put off to `t` or earlier, at time `t`.
+    let due = |rec: &mut Recorder<'_, L, P>,
+               link: &mut AxisLink<f64, 1, EXCHANGE_CAPACITY>,
+               pending: &mut Pending,
+               t: u64,
+               reading: f64,
+               force: f64,
+               plant: &JointPlant,
+               surface: &Surface| {
+        if let Some((at, q)) = pending.handover
+            && at <= t
+        {
+            pending.handover = None;
+            link.main_tick(t, &SetPoint::at_rest(Vector1::new(q)));
+        }
+        if pending.main.is_some_and(|at| at <= t) {
+            pending.main = None;
+            main(rec, link, pending, t, reading, force, plant, surface);
+        }
+    };
     for tick in sched.take_while(|t| t.time_ns < duration) {
+        due(rec, &mut link, &mut pending, tick.time_ns, aa.output(), force, &plant, surface);
         if tick.main {
-            let q_d = rec.main_tick(tick.time_ns, aa.output(), plant.position(), surface);
-            link.main_tick(tick.time_ns, &SetPoint::at_rest(Vector1::new(q_d)));
+            match rec.perturbation.main_timing(tick.time_ns) {
+                MainTiming::OnTime => {
+                    main(rec, &mut link, &mut pending, tick.time_ns, aa.output(), force, &plant, surface)
+                }
+                MainTiming::Late(d) if d > 0 && d < timing.main_period_ns => {
+                    pending.main = Some(tick.time_ns + d);
+                }
+                MainTiming::Late(0) => {
+                    main(rec, &mut link, &mut pending, tick.time_ns, aa.output(), force, &plant, surface)
+                }
+                MainTiming::Late(_) | MainTiming::Skipped => {}
+            }
         }
         if tick.axis {
             let sp = link.axis_tick(tick.time_ns);
+            rec.perturbation.axis_tick(tick.time_ns, &sp, link.starved_ns(tick.time_ns));
             plant.command(sp.position[0], sp.velocity[0]);
         }
         for s in 0..tick.plant_steps {
             let t = tick.time_ns + s * j.plant_step_ns;
+            if s > 0 {
+                due(rec, &mut link, &mut pending, t, aa.output(), force, &plant, surface);
+            }
             // The contact pushes back on the joint: joint force −F.
             plant.step(-force);
             let t_next = t + j.plant_step_ns;
-            surface.schedule(t_next, plant.position())?;
-            let next = surface.update(t_next, plant.position());
+            let q = plant.position() - rec.perturbation.surface_shift(t_next);
+            surface.schedule(t_next, q)?;
+            let next = surface.update(t_next, q);
+            rec.perturbation.plant_step(t_next, next);
             aa.step(force, next);
             force = next;
         }

@@ -58,7 +58,8 @@ pub struct Conditioned<T, const M: usize> {
 /// §5.1, up to 1 kHz). Per channel `i`, for a raw reading `x`:
 ///
 /// ```text
-/// fault  :  x not finite                      -> NotFinite
+/// fault  :  sequence as the previous sample's -> Stale (step_sequenced only)
+///           x not finite                      -> NotFinite
 ///           |x| > range                       -> OutOfRange
 ///           x identical for stuck_samples     -> Stuck
 /// y1 = x - bias - g                   (bias and tool gravity, seed 1 §3 CALIBRATE FS)
@@ -86,7 +87,9 @@ pub struct Conditioned<T, const M: usize> {
 /// fault is reported, so the caller can stop. The stuck counters still run on
 /// every channel. The next good sample is conditioned normally (recovery
 /// needs no reset). The output is finite and `|value[i]| <= saturation[i] - d[i]`
-/// for any input.
+/// for any input. A sensor whose samples carry a sequence number can also
+/// report a dropout (no new sample) at once, through
+/// [`step_sequenced`](Self::step_sequenced).
 ///
 /// ```
 /// use forcectl::sensor::{Conditioner, ConditionerConfig, SensorFault};
@@ -121,6 +124,11 @@ pub struct Conditioner<T, const M: usize> {
     run: [u32; M],
     /// The last good conditioned sample.
     last: SVector<T, M>,
+    /// Sequence number of the last sample taken by
+    /// [`step_sequenced`](Self::step_sequenced) (`None` before the first).
+    sequence: Option<u32>,
+    /// Consecutive stale samples seen by `step_sequenced`.
+    stale: u32,
 }
 
 impl<T: Scalar, const M: usize> Conditioner<T, M> {
@@ -149,6 +157,8 @@ impl<T: Scalar, const M: usize> Conditioner<T, M> {
             prev: SVector::zeros(),
             run: [0; M],
             last: SVector::zeros(),
+            sequence: None,
+            stale: 0,
         })
     }
 
@@ -210,6 +220,61 @@ impl<T: Scalar, const M: usize> Conditioner<T, M> {
         Conditioned { value: self.last, fault }
     }
 
+    /// Conditions one raw sample that carries the sensor's sequence number
+    /// `sequence` (any counter the sensor or its driver advances with every
+    /// new sample, e.g. the packet counter of a Net F/T or HEX link;
+    /// wrapping is fine).
+    ///
+    /// A sample whose `sequence` equals the one of the previous call is
+    /// **stale**: the sensor delivered nothing new since then (a dropout:
+    /// the driver hands out its last sample again). A stale sample is
+    /// reported as [`SensorFault::Stale`] on the tick it arrives, the output
+    /// stays at the last good value, and nothing else happens: the stuck
+    /// counters do not advance (a re-delivered sample is not a reading) and
+    /// the sample is not checked further. Any other sequence number (the
+    /// next one, or a jump: samples the caller did not read are not a
+    /// fault) conditions the sample as [`step`](Self::step) does. The first
+    /// call is never stale. [`stale_samples`](Self::stale_samples) counts
+    /// the stale samples in a row, for a caller that stops after a dropout
+    /// of a given length.
+    ///
+    /// Without sequence numbers a dropout shows only once the repeated
+    /// reading has been identical for `stuck_samples` samples
+    /// ([`SensorFault::Stuck`]); with them, on the first repeated one.
+    ///
+    /// ```
+    /// use forcectl::sensor::{Conditioner, ConditionerConfig, SensorFault};
+    /// use nalgebra::Vector1;
+    /// let v = Vector1::<f64>::new;
+    /// let cfg = ConditionerConfig { range: v(200.0), saturation: v(200.0), deadband: v(0.0), bias: v(0.0), stuck_samples: 0 };
+    /// let mut c = Conditioner::new(cfg).unwrap();
+    /// let g = v(0.0);
+    /// assert_eq!(c.step_sequenced(&v(10.0), &g, 7).fault, None);
+    /// // The driver hands out sample 7 again: stale, the output holds.
+    /// let out = c.step_sequenced(&v(10.0), &g, 7);
+    /// assert_eq!((out.fault, out.value[0], c.stale_samples()), (Some(SensorFault::Stale { channel: 0 }), 10.0, 1));
+    /// // Samples 8 to 11 were never read: not a fault.
+    /// assert_eq!(c.step_sequenced(&v(12.0), &g, 12).fault, None);
+    /// assert_eq!(c.stale_samples(), 0);
+    /// ```
+    #[inline]
+    pub fn step_sequenced(&mut self, raw: &SVector<T, M>, gravity: &SVector<T, M>, sequence: u32) -> Conditioned<T, M> {
+        if self.sequence == Some(sequence) {
+            self.stale = self.stale.saturating_add(1);
+            return Conditioned { value: self.last, fault: Some(SensorFault::Stale { channel: 0 }) };
+        }
+        self.sequence = Some(sequence);
+        self.stale = 0;
+        self.step(raw, gravity)
+    }
+
+    /// Stale samples in a row seen by [`step_sequenced`](Self::step_sequenced)
+    /// (0 after a new sample).
+    #[inline]
+    pub const fn stale_samples(&self) -> u32 {
+        self.stale
+    }
+
     /// The last good conditioned value.
     #[inline]
     pub fn output(&self) -> &SVector<T, M> {
@@ -229,11 +294,15 @@ impl<T: Scalar, const M: usize> Conditioner<T, M> {
         Ok(())
     }
 
-    /// Forgets the history: the stuck counters restart and the output
-    /// returns to zero.
+    /// Forgets the history: the stuck counters restart, the output returns
+    /// to zero, and the next sample of
+    /// [`step_sequenced`](Self::step_sequenced) is not stale whatever its
+    /// sequence number.
     pub fn reset(&mut self) {
         self.run = [0; M];
         self.prev = SVector::zeros();
         self.last = SVector::zeros();
+        self.sequence = None;
+        self.stale = 0;
     }
 }

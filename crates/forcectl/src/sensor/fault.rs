@@ -2,8 +2,9 @@
 
 use core::fmt;
 
-/// A fault the [`Conditioner`](crate::sensor::Conditioner) found in a raw
-/// sensor sample, naming the channel (0-based) where it was found.
+/// A fault the [`Conditioner`](crate::sensor::Conditioner) (or the
+/// [`CrossCheck`](crate::sensor::CrossCheck)) found in a sensor sample,
+/// naming the channel (0-based) where it was found.
 ///
 /// A faulted sample never reaches a force law: the conditioner holds its last
 /// good output and reports the fault, and the caller decides whether to stop.
@@ -33,6 +34,23 @@ pub enum SensorFault {
         /// 0-based channel index.
         channel: usize,
     },
+    /// The sample is not new: its sequence number is the one of the previous
+    /// sample ([`Conditioner::step_sequenced`](crate::sensor::Conditioner::step_sequenced)).
+    /// The sensor delivered nothing since the last tick (a dropout of the
+    /// link or the driver) and the reading is the old one again. Every
+    /// channel is stale; as for any fault found on several channels, the
+    /// first one, 0, is named.
+    Stale {
+        /// 0-based channel index (always 0: the whole sample is stale).
+        channel: usize,
+    },
+    /// The channel disagrees with an independent estimate of the same force
+    /// beyond the tolerance ([`CrossCheck`](crate::sensor::CrossCheck)): a
+    /// drifting bias or gain, which no check of the signal alone can see.
+    Inconsistent {
+        /// 0-based channel index.
+        channel: usize,
+    },
 }
 
 impl SensorFault {
@@ -41,7 +59,9 @@ impl SensorFault {
         match *self {
             SensorFault::NotFinite { channel }
             | SensorFault::OutOfRange { channel }
-            | SensorFault::Stuck { channel } => channel,
+            | SensorFault::Stuck { channel }
+            | SensorFault::Stale { channel }
+            | SensorFault::Inconsistent { channel } => channel,
         }
     }
 }
@@ -52,6 +72,10 @@ impl fmt::Display for SensorFault {
             SensorFault::NotFinite { channel } => write!(f, "sensor channel {channel} is not finite"),
             SensorFault::OutOfRange { channel } => write!(f, "sensor channel {channel} is out of range"),
             SensorFault::Stuck { channel } => write!(f, "sensor channel {channel} is stuck (identical readings)"),
+            SensorFault::Stale { .. } => f.write_str("sensor sample is stale (no new sample since the last one)"),
+            SensorFault::Inconsistent { channel } => {
+                write!(f, "sensor channel {channel} disagrees with the independent force estimate")
+            }
         }
     }
 }

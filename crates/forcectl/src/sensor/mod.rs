@@ -19,7 +19,9 @@
 //! - [`ToolGravity`]: the wrench the tool's weight puts on the sensor, `f =
 //!   R^T m g`, `τ = c × f`;
 //! - [`BiasCalibration`] and [`ToolIdentification`]: CALIBRATE FS of seed 1
-//!   §3, refused while in contact.
+//!   §3, refused while in contact;
+//! - [`CrossCheck`]: agreement with an independent force estimate (motor
+//!   currents), the check that finds a drifting bias.
 //!
 //! Conventions, shared by all of them: values are in the sensor frame, in
 //! N and N m, torques about the sensor origin; the sensor reports the wrench
@@ -28,6 +30,7 @@
 
 mod calibrate;
 mod conditioning;
+mod crosscheck;
 mod fault;
 mod gravity;
 
@@ -36,5 +39,6 @@ pub use calibrate::{
     ToolIdentification, ToolIdentificationConfig,
 };
 pub use conditioning::{Conditioned, Conditioner, ConditionerConfig};
+pub use crosscheck::{CrossCheck, CrossCheckConfig};
 pub use fault::SensorFault;
 pub use gravity::{STANDARD_GRAVITY, ToolGravity, ToolGravityConfig, ToolModel};

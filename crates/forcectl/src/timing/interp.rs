@@ -221,6 +221,28 @@ impl<T: Scalar, const N: usize> Interpolator<T, N> {
         self.t0.saturating_add(self.period_ns)
     }
 
+    /// How far past the end of its segment `t_ns` is, in ns, when no new
+    /// knot has arrived since: `Some(t_ns − segment_end_ns)` for `t_ns >
+    /// segment_end_ns`, `None` within the segment (its end included). From
+    /// the end of the segment on the set-point holds the last knot with zero
+    /// velocity (see the type's docs), so `Some` means the axis is
+    /// **starved**: the main side's next knot is lost or late. With knots
+    /// every `T` it is `None` at every evaluation time up to the next push.
+    ///
+    /// ```
+    /// use forcectl::timing::{Interpolator, InterpolatorConfig, SetPoint};
+    /// use nalgebra::Vector1;
+    /// let mut ip = Interpolator::<f64, 1>::new(InterpolatorConfig::default()).unwrap();
+    /// ip.push(0, &SetPoint::at_rest(Vector1::new(1.0)));
+    /// assert_eq!(ip.starved_ns(10_000_000), None); // the segment's end
+    /// assert_eq!(ip.starved_ns(11_200_000), Some(1_200_000)); // no knot at 10 ms
+    /// ```
+    #[inline]
+    pub const fn starved_ns(&self, t_ns: u64) -> Option<u64> {
+        let end = self.segment_end_ns();
+        if t_ns > end { Some(t_ns - end) } else { None }
+    }
+
     /// The last knot (position and the velocity in use for it).
     pub const fn last_knot(&self) -> &SetPoint<T, N> {
         &self.end

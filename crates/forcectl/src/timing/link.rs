@@ -90,6 +90,36 @@ impl<T: Scalar, const N: usize, const CAP: usize> AxisLink<T, N, CAP> {
         self.interpolator.evaluate(t_ns)
     }
 
+    /// The axis side's starvation at `t_ns`: how far past the end of the
+    /// current segment `t_ns` is, in ns, with no new set-point arrived since
+    /// (see [`Interpolator::starved_ns`]); `None` while the axis
+    /// interpolates. A set-point that is lost in the exchange, or that the
+    /// main side hands over late (a main-loop overrun), shows at the first
+    /// axis tick after the segment's end, less than one axis period after
+    /// the set-point was due. While starved the axis holds the last
+    /// set-point with zero velocity (the robot stops where the main side
+    /// last asked it to be); the next hand-over starts a segment from there
+    /// and the axis moves on. The main side decides whether a starvation of
+    /// a given length is a stop.
+    ///
+    /// ```
+    /// use forcectl::timing::{AxisLink, AxisLinkConfig, SetPoint};
+    /// use nalgebra::Vector1;
+    /// let mut link = AxisLink::<f64, 1, 4>::new(AxisLinkConfig::default()).unwrap();
+    /// let ms = 1_000_000u64;
+    /// link.main_tick(0, &SetPoint::at_rest(Vector1::new(0.0)));
+    /// link.main_tick(10 * ms, &SetPoint::at_rest(Vector1::new(0.1)));
+    /// // The set-point of 20 ms is lost: the axis tick at 20.8 ms is starved.
+    /// assert_eq!(link.starved_ns(19_200_000), None);
+    /// assert_eq!(link.starved_ns(20_800_000), Some(800_000));
+    /// link.main_tick(30 * ms, &SetPoint::at_rest(Vector1::new(0.2)));
+    /// assert_eq!(link.starved_ns(30_400_000), None);
+    /// ```
+    #[inline]
+    pub const fn starved_ns(&self, t_ns: u64) -> Option<u64> {
+        self.interpolator.starved_ns(t_ns)
+    }
+
     /// The timing this link was built with.
     pub const fn timing(&self) -> &TimingConfig {
         &self.timing

@@ -12,7 +12,9 @@
 //! - [`DelayLine`]: the fixed-capacity main → axis exchange;
 //! - [`Interpolator`]: the axis-CPU cubic (Hermite) interpolation, evaluated at
 //!   arbitrary times;
-//! - [`AxisLink`]: the three composed as on the robot.
+//! - [`AxisLink`]: the three composed as on the robot, with the axis
+//!   side's starvation ([`AxisLink::starved_ns`]: a set-point lost or late);
+//! - [`TickMonitor`]: the main loop's watchdog (a tick late or early).
 //!
 //! # Time base
 //!
@@ -37,8 +39,10 @@ mod config;
 mod delay;
 mod interp;
 mod link;
+mod monitor;
 
 pub use config::TimingConfig;
 pub use delay::{DelayLine, DelayLineConfig};
 pub use interp::{Interpolator, InterpolatorConfig, KnotVelocity, SetPoint};
 pub use link::{AxisLink, AxisLinkConfig};
+pub use monitor::{TickFault, TickMonitor, TickMonitorConfig};
