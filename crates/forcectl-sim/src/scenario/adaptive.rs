@@ -14,7 +14,7 @@
 
 use forcectl::adapt::Adaptive;
 use forcectl::filter::{LowPass, LowPassConfig};
-use forcectl::law::{ForceLaw, IncrementalPi, IncrementalPiConfig, OutputLimits};
+use forcectl::law::{ForceLaw, IncrementalPi, IncrementalPiConfig, Limiter, OutputLimits};
 use forcectl::timing::{AxisLink, SetPoint};
 use forcectl::validate::Check;
 use forcectl::{
@@ -436,13 +436,20 @@ pub struct ControllerLimits {
     pub max_speed: f64,
     /// The guard's force stop, N.
     pub max_force: f64,
+    /// A speed limit on the axis side, rad/s: the axis CPU limits the rate
+    /// of its interpolated set-point (the core's
+    /// [`Limiter`](forcectl::Limiter) at the axis period) and clamps its
+    /// velocity, whatever the exchange delivers; `None`: no limit. Joint
+    /// plant only.
+    pub axis_max_speed: Option<f64>,
 }
 
 impl ControllerLimits {
     /// The limits of the stiffness experiments: range and force stop at
     /// 10⁴ N, speed at 10⁵ rad/s, no stuck check, so that a limit cycle
     /// shows as the paper's simulation shows it rather than as a stop.
-    pub const OUT_OF_THE_WAY: Self = Self { sensor_range: 1e4, stuck_samples: 0, max_speed: 1e5, max_force: 1e4 };
+    pub const OUT_OF_THE_WAY: Self =
+        Self { sensor_range: 1e4, stuck_samples: 0, max_speed: 1e5, max_force: 1e4, axis_max_speed: None };
 }
 
 /// When a main tick runs, relative to its slot `k T_m` on the scheduler.
@@ -499,6 +506,9 @@ pub struct MainTickView<'a> {
     pub output: &'a ControllerOutput<f64, 1>,
     /// The force reference of the tick, N.
     pub force_ref: f64,
+    /// The adaptive law's stiffness estimate after the tick, N/rad (`None`
+    /// for a fixed gain).
+    pub estimate: Option<f64>,
 }
 
 /// A perturbation of the closed loop of [`run_adaptive_with`], called at
@@ -540,7 +550,8 @@ pub trait Perturbation {
         Handover::OnTime
     }
 
-    /// At every axis tick: the axis set-point and the link's starvation
+    /// At every axis tick: the axis set-point (after the axis speed limit, if
+    /// any) and the link's starvation
     /// ([`AxisLink::starved_ns`]).
     fn axis_tick(&mut self, _t_ns: u64, _setpoint: &SetPoint<f64, 1>, _starved_ns: Option<u64>) {}
 
@@ -609,7 +620,7 @@ pub fn run_adaptive_with<P: Perturbation>(
     let cfg = controller_config(period, sc.contact_threshold, limits);
     let surface = Surface::new(sc.design.nominal_stiffness, sc.change)?;
     match sc.gain_mode {
-        GainMode::Fixed => simulate(sc, ForceController::new(cfg, pi)?, surface, perturbation),
+        GainMode::Fixed => simulate(sc, ForceController::new(cfg, pi)?, surface, limits, perturbation),
         GainMode::Adaptive => {
             let k0 = sc.design.k0();
             let gain = AdaptiveGainConfig {
@@ -620,7 +631,7 @@ pub fn run_adaptive_with<P: Perturbation>(
             };
             let mut law = Adaptive::new(pi, sc.estimator, gain)?;
             law.arm();
-            simulate(sc, ForceController::new(cfg, law)?, surface, perturbation)
+            simulate(sc, ForceController::new(cfg, law)?, surface, limits, perturbation)
         }
     }
 }
@@ -691,8 +702,9 @@ impl<L: ForceLaw<f64, 1> + Probe, P: Perturbation> Recorder<'_, L, P> {
             velocity: v(0.0),
         };
         let out = self.ctl.step_sequenced(&input, sample.sequence);
+        let estimate = Some(self.ctl.law().probe()[0]).filter(|k| !k.is_nan());
         let view =
-            MainTickView { t_ns, sample, true_force, position, joint: plant.joint, output: &out, force_ref: f_d };
+            MainTickView { t_ns, sample, true_force, position, joint: plant.joint, output: &out, force_ref: f_d, estimate };
         let q_d = self.perturbation.supervise(&view, &mut self.ctl).unwrap_or(out.command[0]);
         let [estimate, gain, lambda, covariance, updating] = self.ctl.law().probe();
         let contact = if surface.contact.in_contact() { 1.0 } else { 0.0 };
@@ -736,6 +748,7 @@ fn simulate<L: ForceLaw<f64, 1> + Probe, P: Perturbation>(
     sc: &AdaptiveScenario,
     ctl: ForceController<f64, L, 1, 1>,
     mut surface: Surface,
+    limits: &ControllerLimits,
     perturbation: &mut P,
 ) -> Result<AdaptiveResult, ConfigError> {
     let period = match &sc.plant {
@@ -766,7 +779,7 @@ fn simulate<L: ForceLaw<f64, 1> + Probe, P: Perturbation>(
                 t += period;
             }
         }
-        StepPlant::Joint(j) => joint(&mut rec, j, &mut surface)?,
+        StepPlant::Joint(j) => joint(&mut rec, j, &mut surface, limits.axis_max_speed)?,
     }
     let f = rec.trace.column("force_n").unwrap_or_default();
     let max_force = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -786,6 +799,7 @@ fn joint<L: ForceLaw<f64, 1> + Probe, P: Perturbation>(
     rec: &mut Recorder<'_, L, P>,
     j: &SplitJoint,
     surface: &mut Surface,
+    axis_max_speed: Option<f64>,
 ) -> Result<(), ConfigError> {
     let timing = j.link.timing;
     let sched = Scheduler::new(SchedulerConfig {
@@ -800,6 +814,17 @@ fn joint<L: ForceLaw<f64, 1> + Probe, P: Perturbation>(
         position_loop: PositionLoop::Sampled,
     })?;
     let mut aa = AntiAlias::new(j.antialias_pole, j.plant_step_ns)?;
+    let mut axis_limit = match axis_max_speed {
+        Some(max) => {
+            let limits = OutputLimits {
+                max: Vector1::new(f64::MAX),
+                max_rate: Vector1::new(max),
+                period: timing.axis_period_ns as f64 * 1e-9,
+            };
+            Some((Limiter::new(limits)?, max))
+        }
+        None => None,
+    };
     link.reset(0, &Vector1::new(0.0));
     plant.reset(0.0, 0.0);
     let mut force = surface.update(0, plant.position());
@@ -862,7 +887,11 @@ fn joint<L: ForceLaw<f64, 1> + Probe, P: Perturbation>(
             }
         }
         if tick.axis {
-            let sp = link.axis_tick(tick.time_ns);
+            let mut sp = link.axis_tick(tick.time_ns);
+            if let Some((limiter, max)) = &mut axis_limit {
+                let q = limiter.step(&sp.position);
+                sp = SetPoint::new(q, sp.velocity.map(|v| v.clamp(-*max, *max)));
+            }
             rec.perturbation.axis_tick(tick.time_ns, &sp, link.starved_ns(tick.time_ns));
             plant.command(sp.position[0], sp.velocity[0]);
         }

@@ -14,12 +14,14 @@
 pub mod adaptive;
 pub mod critical;
 pub mod delay;
+pub mod faults;
 pub mod step;
 pub mod stiffness;
 
 pub use adaptive::{
-    ADAPTIVE_COLUMNS, AdaptiveResult, AdaptiveScenario, ChangeMode, GainMode, LoopDesign, NOMINAL_STIFFNESS,
-    ReferenceStep, Seed1Plant, StiffnessChange, design_tf, run_adaptive,
+    ADAPTIVE_COLUMNS, AdaptiveResult, AdaptiveScenario, ChangeMode, ControllerLimits, GainMode, Handover, LoopDesign,
+    MainTickView, MainTiming, NOMINAL_STIFFNESS, Perturbation, ReferenceStep, Sample, Seed1Plant, StiffnessChange,
+    Unperturbed, design_tf, run_adaptive, run_adaptive_with,
 };
 pub use step::{STEP_COLUMNS, SplitJoint, StepPlant, StepResult, StepScenario, run_step};
 pub use stiffness::{ChangeOutcome, Experiment, LoopPoint, RiseOutcome, SweepRow, TestStep};
