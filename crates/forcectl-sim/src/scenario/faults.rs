@@ -161,7 +161,9 @@ impl FaultKind {
         FaultKind::Overrun,
     ];
 
-    /// When the fault first acts and when it last acts, ns.
+    /// When the fault acts: from the first time to the end of the window
+    /// (excluded), ns. An event (the contact loss, the stiffness jump) has
+    /// both at its time; the drift lasts to the end of the run.
     pub const fn window_ns(self) -> (u64, u64) {
         match self {
             FaultKind::NanBurst | FaultKind::Spike => (1_500_000_000, 2_000_000_000),
@@ -349,7 +351,7 @@ struct Injector {
 
 impl Injector {
     fn active(&self, t: u64) -> bool {
-        t >= self.onset_ns && t <= self.cleared_ns
+        t >= self.onset_ns && t < self.cleared_ns
     }
 
     /// Main ticks since the onset.
@@ -491,8 +493,8 @@ impl Perturbation for Injector {
         // is engaged on the held command (bumpless).
         if ctl.guard().latched().is_some() {
             self.stop(t);
-            let good = !matches!(view.output.fault, Some(ControllerFault::Sensor(_)))
-                && view.sample.value.abs() <= MAX_FORCE;
+            let good =
+                !matches!(view.output.fault, Some(ControllerFault::Sensor(_))) && view.sample.value.abs() <= MAX_FORCE;
             self.good_ticks = if good { self.good_ticks + 1 } else { 0 };
             if self.good_ticks >= CLEAR_AFTER_TICKS {
                 let held = *ctl.guard().command();
