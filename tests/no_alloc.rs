@@ -385,3 +385,69 @@ fn task_phases_allocate_nothing() {
     assert!(all.iter().all(|&p| phases[p as usize]), "{phases:?}");
     assert_eq!(n, 0, "the phase machine allocated {n} times in {STEPS} steps");
 }
+
+/// The fault detection of a main loop: the sequenced main tick (stale
+/// samples every 7th tick), the cross-check against a second force
+/// estimate, the main-tick watchdog on a jittering clock and the axis
+/// side's starvation with every 5th hand-over lost.
+#[test]
+fn fault_detection_allocates_nothing() {
+    use forcectl::controller::{ControllerInput, ForceController, ForceControllerConfig};
+    use forcectl::sensor::{CrossCheck, CrossCheckConfig};
+    use forcectl::timing::{TickMonitor, TickMonitorConfig};
+    use forcectl::{
+        AxisLink, AxisLinkConfig, ConditionerConfig, GuardConfig, IncrementalPi, IncrementalPiConfig, OutputLimits,
+        Selection, SetPoint,
+    };
+    let r = SVector::<f64, 3>::repeat;
+    let limits = OutputLimits { max: r(0.05), max_rate: r(0.5), period: 0.01 };
+    let pi = IncrementalPi::new(IncrementalPiConfig { gain: r(0.001), xi: r(0.8), limits }).unwrap();
+    let cfg = ForceControllerConfig {
+        conditioner: ConditionerConfig {
+            range: r(200.0),
+            saturation: r(150.0),
+            deadband: r(0.0),
+            bias: r(0.0),
+            stuck_samples: 50,
+        },
+        selection: Selection::new([1, 2, 3]).unwrap(),
+        guard: GuardConfig { max_speed: r(0.1), max_deviation: r(1.0), max_force: r(180.0), period: 0.01 },
+        contact_threshold: r(1.0),
+    };
+    let mut ctl = ForceController::new(cfg, pi).unwrap();
+    let mut check = CrossCheck::new(CrossCheckConfig { tolerance: r(0.5), samples: 3 }).unwrap();
+    let mut watchdog = TickMonitor::new(TickMonitorConfig::seed1(1_000_000)).unwrap();
+    let mut link = AxisLink::<f64, 3, 4>::new(AxisLinkConfig::default()).unwrap();
+    let (n, (acc, faults)) = allocations_during(|| {
+        let (mut acc, mut faults) = (0.0, 0usize);
+        for k in 0..STEPS {
+            let t = k as u64 * 10_000_000 + (k as u64 % 3) * 700_000;
+            let x = input::<3>(k) * 0.001;
+            let estimate = x * 350.0 + input::<3>(k + 3) * 0.01;
+            let tick = ControllerInput {
+                raw: x * 350.0,
+                gravity: SVector::zeros(),
+                force_ref: r(5.0),
+                path: x,
+                position: x,
+                velocity: SVector::zeros(),
+            };
+            let seq = (k - usize::from(k % 7 == 6)) as u32;
+            let out = ctl.step_sequenced(&tick, seq);
+            faults += usize::from(out.fault.is_some());
+            faults += usize::from(check.step(&out.force, &estimate).is_some());
+            faults += usize::from(watchdog.tick(t).is_some());
+            if k % 5 != 4 {
+                link.main_tick(t, &SetPoint::at_rest(out.command));
+            }
+            for j in 0..6u64 {
+                let ta = t + j * 1_600_000;
+                acc += link.axis_tick(ta).position[1];
+                faults += usize::from(link.starved_ns(ta).is_some());
+            }
+        }
+        (acc, faults)
+    });
+    assert!(acc.is_finite() && faults > 0);
+    assert_eq!(n, 0, "fault detection allocated {n} times in {STEPS} ticks");
+}

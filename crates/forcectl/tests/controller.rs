@@ -258,3 +258,74 @@ proptest! {
         }
     }
 }
+
+/// The spring loop of the closed-form test, stepped with sequence numbers;
+/// at the ticks in `stale` the sensor re-delivers the previous sample.
+fn sequenced_loop<S: Scalar>(stale: &[usize], ticks: usize) -> Vec<(f64, Option<Fault>)> {
+    let mut ctl = ForceController::new(config::<S, 1, 1>([1]), pi::<S, 1>(0.002, 0.5)).unwrap();
+    let (mut q, mut last_raw, mut seq) = (0.0f64, 0.0f64, 0u32);
+    let mut out = Vec::new();
+    for n in 0..ticks {
+        let raw = if stale.contains(&n) {
+            last_raw
+        } else {
+            seq += 1;
+            350.0 * q
+        };
+        last_raw = raw;
+        let v = |x: f64| Vector1::new(S::of(x));
+        let input = ControllerInput {
+            raw: v(raw),
+            gravity: v(0.0),
+            force_ref: v(10.0),
+            path: v(0.0),
+            position: v(q),
+            velocity: v(0.0),
+        };
+        let o = ctl.step_sequenced(&input, seq);
+        if o.fault.is_none() {
+            q = o.command[0].to_f64();
+        }
+        out.push((o.command[0].to_f64(), o.fault));
+    }
+    out
+}
+
+#[test]
+fn a_stale_sample_holds_the_command_and_the_law_continues_after_it() {
+    // Ticks 20–24 re-deliver tick 19's sample. Each is flagged on itself
+    // with the command held; afterwards the law continues as if those ticks
+    // had not happened: the run is the clean run five ticks late.
+    let clean = sequenced_loop::<f64>(&[], 60);
+    let faulted = sequenced_loop::<f64>(&[20, 21, 22, 23, 24], 65);
+    assert_eq!(&faulted[..20], &clean[..20]);
+    for (n, (c, f)) in faulted[20..25].iter().enumerate() {
+        assert_eq!(*f, Some(Fault::Sensor(SensorFault::Stale { channel: 0 })), "tick {}", n + 20);
+        assert_eq!(*c, clean[19].0, "tick {}: held", n + 20);
+    }
+    for (a, b) in faulted[25..].iter().zip(&clean[20..]) {
+        assert_eq!(a, b);
+    }
+}
+
+#[test]
+fn without_sequence_numbers_a_dropout_is_integrated() {
+    // The same dropout through `step`: the repeated reading is taken for a
+    // new one (no fault with stuck_samples = 0) and the law moves on it.
+    let mut ctl = ForceController::new(config::<f64, 1, 1>([1]), pi::<f64, 1>(0.002, 0.5)).unwrap();
+    let first = ctl.step(&input1(2.0, 10.0, 0.0));
+    let again = ctl.step(&input1(2.0, 10.0, 0.0));
+    assert_eq!(again.fault, None);
+    // K_f (e − ξ e_prev) = 0.002 (8 − 0.5 · 8) more.
+    assert!((again.command[0] - first.command[0] - 0.008).abs() < 1e-15);
+}
+
+#[test]
+fn sequenced_ticks_f32_agree_with_f64() {
+    let stale = [7, 8, 30, 31, 32, 33, 90];
+    let (a, b) = (sequenced_loop::<f32>(&stale, 150), sequenced_loop::<f64>(&stale, 150));
+    for (n, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(x.1, y.1, "tick {n}");
+        assert!((x.0 - y.0).abs() <= 1e-6 * (1.0 + y.0.abs()), "tick {n}: {} vs {}", x.0, y.0);
+    }
+}

@@ -730,3 +730,174 @@ fn identification_gravity_must_be_finite_and_non_zero() {
     let e = ToolIdentification::new(cfg).unwrap_err();
     assert_err(e, "ToolIdentification", "gravity", None, 0.0, Rule::Positive);
 }
+
+// ------------------------------------------------- sequence numbers (dropout)
+
+#[test]
+fn a_repeated_sequence_number_is_stale_on_its_own_sample() {
+    let mut c = Conditioner::new(cfg3()).unwrap();
+    let z = V3::zeros();
+    // The first sample is never stale, whatever its number.
+    assert_eq!(c.step_sequenced(&V3::new(1.0, 2.0, 3.0), &z, 0).fault, None);
+    // The driver re-delivers sample 0 (any value: it is not looked at).
+    let out = c.step_sequenced(&V3::new(f64::NAN, 999.0, 3.0), &z, 0);
+    assert_eq!(out.fault, Some(SensorFault::Stale { channel: 0 }));
+    assert_eq!(out.value, V3::new(1.0, 2.0, 3.0), "the last good value is held");
+    assert_eq!(c.stale_samples(), 1);
+    assert_eq!(c.step_sequenced(&V3::new(1.0, 2.0, 3.0), &z, 0).fault, Some(SensorFault::Stale { channel: 0 }));
+    assert_eq!(c.stale_samples(), 2);
+    // A jump of the number is not a fault (samples not read), nor is the
+    // wrap of the counter.
+    assert_eq!(c.step_sequenced(&V3::new(4.0, 5.0, 6.0), &z, u32::MAX).fault, None);
+    assert_eq!(c.stale_samples(), 0);
+    assert_eq!(c.step_sequenced(&V3::new(4.5, 5.0, 6.0), &z, 0).value, V3::new(4.5, 5.0, 6.0));
+    // A new number with a bad value is that value's fault.
+    assert_eq!(c.step_sequenced(&V3::new(4.5, 500.0, 6.0), &z, 1).fault, Some(SensorFault::OutOfRange { channel: 1 }));
+}
+
+#[test]
+fn stale_samples_do_not_count_towards_stuck() {
+    // stuck_samples = 3: three new samples with the same value are stuck;
+    // re-deliveries of one sample in between are no readings.
+    let mut c = Conditioner::new(ConditionerConfig { stuck_samples: 3, ..cfg3() }).unwrap();
+    let (x, z) = (V3::new(1.0, 2.0, 3.0), V3::zeros());
+    assert_eq!(c.step_sequenced(&x, &z, 10).fault, None);
+    for _ in 0..5 {
+        assert_eq!(c.step_sequenced(&x, &z, 10).fault, Some(SensorFault::Stale { channel: 0 }));
+    }
+    assert_eq!(c.step_sequenced(&x, &z, 11).fault, None, "the second identical reading");
+    assert_eq!(c.step_sequenced(&x, &z, 12).fault, Some(SensorFault::Stuck { channel: 0 }));
+}
+
+#[test]
+fn reset_forgets_the_sequence_number() {
+    let mut c = Conditioner::new(cfg3()).unwrap();
+    let (x, z) = (V3::new(1.0, 2.0, 3.0), V3::zeros());
+    c.step_sequenced(&x, &z, 7);
+    assert!(c.step_sequenced(&x, &z, 7).fault.is_some());
+    c.reset();
+    assert_eq!(c.stale_samples(), 0);
+    assert_eq!(c.step_sequenced(&x, &z, 7).fault, None);
+    // Plain steps neither read nor change the number.
+    c.step(&V3::new(5.0, 5.0, 5.0), &z);
+    assert_eq!(c.step_sequenced(&x, &z, 7).fault, Some(SensorFault::Stale { channel: 0 }));
+    assert_eq!(c.output(), &V3::new(5.0, 5.0, 5.0));
+}
+
+fn sequenced_run<T: Scalar>() -> Vec<(f64, bool)> {
+    let cfg = ConditionerConfig::<T, 1> {
+        range: SVector::repeat(T::of(200.0)),
+        saturation: SVector::repeat(T::of(150.0)),
+        deadband: SVector::repeat(T::of(0.1)),
+        bias: SVector::repeat(T::of(0.3)),
+        stuck_samples: 0,
+    };
+    let mut c = Conditioner::<T, 1>::new(cfg).unwrap();
+    let mut rng = Lcg(11);
+    (0..400u32)
+        .map(|k| {
+            // Every 7th sample is a re-delivery of the previous one.
+            let seq = k - u32::from(k % 7 == 6);
+            let out = c.step_sequenced(&SVector::repeat(T::of(rng.next() * 180.0)), &SVector::zeros(), seq);
+            (out.value[0].to_f64(), out.fault.is_some())
+        })
+        .collect()
+}
+
+#[test]
+fn sequenced_conditioning_f32_agrees_with_f64() {
+    let (a, b) = (sequenced_run::<f32>(), sequenced_run::<f64>());
+    assert_eq!(a.iter().filter(|s| s.1).count(), 57, "one stale sample in seven");
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(x.1, y.1, "sample {k}");
+        assert!((x.0 - y.0).abs() <= 1e-4, "sample {k}: {} vs {}", x.0, y.0);
+    }
+}
+
+// ------------------------------------------------------------- cross-check
+
+use forcectl::sensor::{CrossCheck, CrossCheckConfig};
+
+#[test]
+fn cross_check_flags_the_first_channel_that_disagrees_long_enough() {
+    let cfg = CrossCheckConfig { tolerance: V3::new(5.0, 5.0, 0.5), samples: 3 };
+    let mut c = CrossCheck::<f64, 3>::new(cfg).unwrap();
+    let est = V3::new(60.0, 0.0, 1.0);
+    // Exactly at the tolerance agrees; beyond it counts.
+    assert_eq!(c.step(&V3::new(65.0, 0.0, 1.5), &est), None);
+    assert_eq!(c.disagreeing(), &[0, 0, 0]);
+    let off = V3::new(60.0, 5.01, 1.6);
+    assert_eq!(c.step(&off, &est), None);
+    assert_eq!(c.step(&off, &est), None);
+    assert_eq!(c.disagreeing(), &[0, 2, 2]);
+    // The third step in a row: both channels 1 and 2 are at 3; the first is named.
+    assert_eq!(c.step(&off, &est), Some(SensorFault::Inconsistent { channel: 1 }));
+    // One agreeing step restarts a channel's count.
+    assert_eq!(c.step(&V3::new(60.0, 0.0, 1.6), &est), Some(SensorFault::Inconsistent { channel: 2 }));
+    assert_eq!(c.disagreeing(), &[0, 0, 4]);
+    c.reset();
+    assert_eq!(c.disagreeing(), &[0, 0, 0]);
+    assert_eq!(c.step(&V3::new(60.0, 0.0, 1.6), &est), None);
+}
+
+#[test]
+fn cross_check_takes_a_non_finite_difference_for_a_disagreement() {
+    let mut c = CrossCheck::<f64, 1>::new(CrossCheckConfig { tolerance: SVector::repeat(1e300), samples: 1 }).unwrap();
+    let one = SVector::<f64, 1>::repeat;
+    for (m, e) in [(f64::NAN, 0.0), (0.0, f64::INFINITY), (f64::INFINITY, f64::INFINITY), (f64::MAX, -f64::MAX)] {
+        assert_eq!(c.step(&one(m), &one(e)), Some(SensorFault::Inconsistent { channel: 0 }), "{m} vs {e}");
+    }
+    assert_eq!(c.step(&one(1e299), &one(-1e299)), None);
+}
+
+#[test]
+fn cross_check_refuses_a_bad_tolerance_or_no_samples() {
+    let ok = CrossCheckConfig { tolerance: V3::new(1.0, 1.0, 1.0), samples: 1 };
+    for (bad, rule) in
+        [(0.0, Rule::Positive), (-2.0, Rule::Positive), (f64::NAN, Rule::Finite), (f64::INFINITY, Rule::Finite)]
+    {
+        let mut cfg = ok;
+        cfg.tolerance[2] = bad;
+        let e = CrossCheck::<f64, 3>::new(cfg).unwrap_err();
+        assert_err(e, "CrossCheck", "tolerance", Some(2), bad, rule);
+    }
+    let e = CrossCheck::<f64, 3>::new(CrossCheckConfig { samples: 0, ..ok }).unwrap_err();
+    assert_err(e, "CrossCheck", "samples", None, 0.0, Rule::AtLeast(1.0));
+    assert_eq!(e.to_string(), "CrossCheck: `samples` = 0 must be >= 1");
+}
+
+fn cross_check_run<T: Scalar>() -> Vec<Option<SensorFault>> {
+    let cfg = CrossCheckConfig::<T, 2> { tolerance: SVector::repeat(T::of(10.0)), samples: 2 };
+    let mut c = CrossCheck::<T, 2>::new(cfg).unwrap();
+    // A bias drifting at 0.2 N per step against a fixed estimate of 60 N.
+    (0..80)
+        .map(|k| {
+            let drift = T::of(-0.2 * k as f64);
+            c.step(
+                &SVector::from_fn(|i, _| T::of(60.0 + i as f64) + drift),
+                &SVector::from_fn(|i, _| T::of(60.0 + i as f64)),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn cross_check_f32_agrees_with_f64_and_trips_where_the_drift_passes_the_tolerance() {
+    let (a, b) = (cross_check_run::<f32>(), cross_check_run::<f64>());
+    assert_eq!(a, b);
+    // |−0.2 k| > 10 from k = 51 on; the second step in a row is k = 52.
+    let first = b.iter().position(Option::is_some);
+    assert_eq!(first, Some(52));
+    assert!(b[52..].iter().all(|f| *f == Some(SensorFault::Inconsistent { channel: 0 })));
+}
+
+#[test]
+fn new_sensor_faults_name_their_channel() {
+    let f = SensorFault::Stale { channel: 0 };
+    assert_eq!((f.channel(), f.to_string()), (0, "sensor sample is stale (no new sample since the last one)".into()));
+    let f = SensorFault::Inconsistent { channel: 4 };
+    assert_eq!(
+        (f.channel(), f.to_string()),
+        (4, "sensor channel 4 disagrees with the independent force estimate".into())
+    );
+}

@@ -445,3 +445,112 @@ proptest! {
         }
     }
 }
+
+// ------------------------------------------------ starvation and the watchdog
+
+use forcectl::timing::{TickFault, TickMonitor, TickMonitorConfig};
+
+#[test]
+fn with_knots_every_period_the_axis_is_never_starved() {
+    // 10 s of main ticks every 10 ms and axis ticks every 1.6 ms.
+    let mut link = AxisLink::<f64, 1, 4>::new(AxisLinkConfig::default()).unwrap();
+    link.reset(0, &Vector1::new(0.0));
+    let (mut k, mut j) = (0u64, 0u64);
+    let mut axis_ticks = 0;
+    while k * 10 * MS <= 10_000 * MS {
+        if k * 10 * MS <= j * 1_600_000 {
+            link.main_tick(k * 10 * MS, &SetPoint::at_rest(Vector1::new((k as f64 * 0.1).sin())));
+            k += 1;
+        } else {
+            assert_eq!(link.starved_ns(j * 1_600_000), None, "axis tick {j}");
+            axis_ticks += 1;
+            j += 1;
+        }
+    }
+    assert_eq!(axis_ticks, 6_250);
+}
+
+#[test]
+fn a_lost_set_point_starves_the_axis_from_the_end_of_its_segment() {
+    // Main ticks at 0, 10, 20 ms; the one of 30 ms is lost, 40 ms comes.
+    let mut link = AxisLink::<f64, 1, 4>::new(AxisLinkConfig::default()).unwrap();
+    link.reset(0, &Vector1::new(0.0));
+    for k in 0..3u64 {
+        link.main_tick(k * 10 * MS, &SetPoint::at_rest(Vector1::new(k as f64)));
+    }
+    assert_eq!(link.interpolator().segment_end_ns(), 30 * MS);
+    assert_eq!(link.starved_ns(30 * MS), None, "the segment's end itself");
+    // The axis ticks after 30 ms: 30.4, 32.0, …, 38.4 ms (multiples of 1.6 ms).
+    for j in 19..25u64 {
+        let t = j * 1_600_000;
+        assert_eq!(link.starved_ns(t), Some(t - 30 * MS), "at {t} ns");
+        // Starved, the set-point holds the last knot at rest.
+        assert_eq!(link.axis_tick(t), SetPoint::at_rest(Vector1::new(1.0)));
+    }
+    link.main_tick(40 * MS, &SetPoint::at_rest(Vector1::new(3.0)));
+    assert_eq!(link.starved_ns(40 * MS), None);
+    assert_eq!(link.starved_ns(50 * MS), None);
+    assert_eq!(link.starved_ns(50 * MS + 1), Some(1));
+}
+
+#[test]
+fn starvation_after_a_reset_and_near_the_end_of_time() {
+    let mut ip = Interpolator::<f32, 2>::new(InterpolatorConfig::default()).unwrap();
+    ip.reset(5 * MS, &Vector2::new(1.0, 2.0));
+    assert_eq!(ip.starved_ns(15 * MS), None);
+    assert_eq!(ip.starved_ns(15 * MS + 7), Some(7));
+    // A segment ending past u64::MAX saturates: never starved.
+    ip.push(u64::MAX - 5, &SetPoint::at_rest(Vector2::new(0.0, 0.0)));
+    assert_eq!(ip.segment_end_ns(), u64::MAX);
+    assert_eq!(ip.starved_ns(u64::MAX), None);
+}
+
+#[test]
+fn the_watchdog_flags_late_and_early_ticks_on_the_tick_itself() {
+    let mut m = TickMonitor::new(TickMonitorConfig { period_ns: 10 * MS, tolerance_ns: MS }).unwrap();
+    assert_eq!(m.last_tick_ns(), None);
+    // Starts: nothing to compare with, even at an odd time.
+    assert_eq!(m.tick(3 * MS), None);
+    // Within ±1 ms: 9 ms and 11 ms intervals are fine, the bounds included.
+    assert_eq!(m.tick(12 * MS), None);
+    assert_eq!(m.tick(23 * MS), None);
+    // 11 ms + 1 ns late, 9 ms − 1 ns early.
+    assert_eq!(m.tick(34 * MS + 1), Some(TickFault::Late { interval_ns: 11 * MS + 1 }));
+    assert_eq!(m.tick(43 * MS), Some(TickFault::Early { interval_ns: 9 * MS - 1 }));
+    // A stall of three periods: one late tick, then fine again.
+    assert_eq!(m.tick(83 * MS), Some(TickFault::Late { interval_ns: 40 * MS }));
+    assert_eq!(m.tick(93 * MS), None);
+    // The same timestamp twice, and a clock going backwards: early, 0.
+    assert_eq!(m.tick(93 * MS), Some(TickFault::Early { interval_ns: 0 }));
+    assert_eq!(m.tick(90 * MS), Some(TickFault::Early { interval_ns: 0 }));
+    assert_eq!(m.last_tick_ns(), Some(90 * MS));
+    m.reset();
+    assert_eq!(m.tick(0), None);
+    assert_eq!(TickFault::Late { interval_ns: 5 }.interval_ns(), 5);
+    assert_eq!(
+        TickFault::Late { interval_ns: 15_500_000 }.to_string(),
+        "main tick late: 15500000 ns since the previous one"
+    );
+    assert_eq!(m.config(), TickMonitorConfig { period_ns: 10 * MS, tolerance_ns: MS });
+}
+
+#[test]
+fn the_watchdog_with_a_period_near_the_end_of_time_does_not_wrap() {
+    let mut m = TickMonitor::new(TickMonitorConfig { period_ns: u64::MAX - 1, tolerance_ns: 10 }).unwrap();
+    assert_eq!(m.tick(0), None);
+    assert_eq!(m.tick(u64::MAX), None, "within the saturated upper bound");
+    let mut m = TickMonitor::new(TickMonitorConfig { period_ns: 1, tolerance_ns: 0 }).unwrap();
+    m.tick(0);
+    assert_eq!(m.tick(1), None);
+    assert_eq!(m.tick(3), Some(TickFault::Late { interval_ns: 2 }));
+}
+
+#[test]
+fn a_bad_watchdog_is_refused_naming_field_and_value() {
+    let e = TickMonitor::new(TickMonitorConfig { period_ns: 0, tolerance_ns: 0 }).unwrap_err();
+    assert_eq!(err(e), ("TickMonitor", "period_ns", 0.0, Rule::Positive));
+    let e = TickMonitor::new(TickMonitorConfig { period_ns: 10 * MS, tolerance_ns: 10 * MS }).unwrap_err();
+    assert_eq!(err(e), ("TickMonitor", "tolerance_ns", 1e7, Rule::BelowField("period_ns")));
+    assert_eq!(e.to_string(), "TickMonitor: `tolerance_ns` = 10000000 must be less than `period_ns`");
+    assert!(TickMonitor::new(TickMonitorConfig::seed1(10 * MS - 1)).is_ok());
+}
