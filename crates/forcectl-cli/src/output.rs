@@ -2,8 +2,8 @@
 //!
 //! A folder is built under a temporary name beside its final place
 //! ([`Staging`]) and renamed into place only when everything in it has been
-//! written; a single file is written beside its place and renamed
-//! ([`write_file`]). Renames within one folder are atomic on POSIX file
+//! written; files are written beside their places and renamed, all or none
+//! ([`write_files`]). Renames within one folder are atomic on POSIX file
 //! systems, so a reader sees the old output or the complete new one.
 
 use std::fs;
@@ -96,18 +96,61 @@ impl Drop for Staging {
     }
 }
 
-/// Writes `bytes` to `path`, through a temporary file beside it.
-pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+/// Checks that [`write_files`] may write `path`: it names a file (not `.`,
+/// `..` or nothing), its folder exists, and it is not a folder or another
+/// non-regular file (a FIFO, a device: replacing one by a rename would
+/// destroy it). Nothing is created.
+pub(crate) fn check_file(path: &Path) -> Result<(PathBuf, String), CliError> {
     let (parent, name) = split(path)?;
     if path.is_dir() {
         return Err(CliError::Usage(format!("'{}' is a folder: give a file name", path.display())));
     }
-    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
-    let result = fs::write(&tmp, bytes)
-        .map_err(CliError::io("write", &tmp))
-        .and_then(|()| fs::rename(&tmp, path).map_err(CliError::io("write", path)));
+    if let Ok(meta) = fs::metadata(path)
+        && !meta.is_file()
+    {
+        return Err(CliError::Usage(format!(
+            "'{}' exists and is not a regular file: give a file name",
+            path.display()
+        )));
+    }
+    Ok((parent, name))
+}
+
+/// Writes several files, all or none: every destination is checked
+/// ([`check_file`]) and every file written beside its place before the
+/// first is renamed into place; on an error the temporary files are
+/// removed and no destination has changed (short of a failing rename
+/// within one folder, which leaves the files renamed before it).
+pub(crate) fn write_files(files: &[(&Path, &[u8])]) -> Result<(), CliError> {
+    let mut targets = Vec::with_capacity(files.len());
+    for (i, (path, _)) in files.iter().enumerate() {
+        if files[..i].iter().any(|(p, _)| p == path) {
+            return Err(CliError::Usage(format!("'{}' is named twice as an output", path.display())));
+        }
+        let (parent, name) = check_file(path)?;
+        targets.push(parent.join(format!(".{name}.partial-{}", std::process::id())));
+    }
+    let mut written = Vec::with_capacity(files.len());
+    let mut result = Ok(());
+    for ((_, bytes), tmp) in files.iter().zip(&targets) {
+        result = fs::write(tmp, bytes).map_err(CliError::io("write", tmp));
+        written.push(tmp);
+        if result.is_err() {
+            break;
+        }
+    }
+    if result.is_ok() {
+        for ((path, _), tmp) in files.iter().zip(&targets) {
+            result = fs::rename(tmp, path).map_err(CliError::io("write", *path));
+            if result.is_err() {
+                break;
+            }
+        }
+    }
     if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+        for tmp in written {
+            let _ = fs::remove_file(tmp);
+        }
     }
     result
 }
@@ -160,10 +203,23 @@ mod tests {
     #[test]
     fn a_file_is_written_whole() {
         let d = tmp();
-        write_file(&d.join("a.svg"), b"<svg/>").unwrap();
+        write_files(&[(&d.join("a.svg"), b"<svg/>")]).unwrap();
         assert_eq!(fs::read(d.join("a.svg")).unwrap(), b"<svg/>");
-        assert!(write_file(&d.join("missing").join("a.svg"), b"x").is_err());
+        assert!(write_files(&[(&d.join("missing").join("a.svg"), b"x")]).is_err());
         assert_eq!(fs::read_dir(&d).unwrap().count(), 1);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn several_files_are_written_all_or_none() {
+        let d = tmp();
+        let (a, b) = (d.join("a.csv"), d.join("missing").join("b.svg"));
+        assert!(write_files(&[(&a, b"a"), (&b, b"b")]).is_err());
+        assert!(write_files(&[(&a, b"a"), (&a, b"b")]).is_err(), "the same file twice");
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 0);
+        write_files(&[(&a, b"a"), (&d.join("b.svg"), b"b")]).unwrap();
+        assert_eq!((fs::read(&a).unwrap(), fs::read(d.join("b.svg")).unwrap()), (b"a".to_vec(), b"b".to_vec()));
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 2);
         fs::remove_dir_all(&d).unwrap();
     }
 }

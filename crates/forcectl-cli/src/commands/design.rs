@@ -6,7 +6,7 @@ use forcectl_sim::plant::{JointParams, TfPlant};
 use super::sig;
 use crate::error::CliError;
 use crate::locus::{DesignSummary, locus, summarize};
-use crate::output::write_file;
+use crate::output::{check_file, write_files};
 use crate::plot::root_locus_svg;
 use crate::{DesignArgs, FeedForwardArg, PlantArg};
 
@@ -96,29 +96,29 @@ pub(crate) fn report(args: &DesignArgs, what: &str, s: &DesignSummary) -> String
 /// Runs `forcectl design`.
 pub(crate) fn run(args: &DesignArgs) -> Result<(), CliError> {
     let (g, what) = plant_tf(args)?;
+    // The destinations are checked before anything is computed, printed or
+    // written: a bad one leaves no file and no half of the output.
+    for path in args.csv.iter().chain(&args.plot) {
+        check_file(path)?;
+    }
     let lp = ForceLoop::new(g, args.kse, args.xi)?;
     let s = summarize(&lp, args.zeta)?;
     // Compute everything before writing anything.
-    let files = if args.csv.is_some() || args.plot.is_some() {
+    let mut files: Vec<(&std::path::Path, Vec<u8>)> = Vec::new();
+    if args.csv.is_some() || args.plot.is_some() {
         let l = locus(&lp, &s)?;
-        let svg = match &args.plot {
-            Some(_) => Some(root_locus_svg(&l, &format!("Root locus, {}", short(args)), args.zeta)?),
-            None => None,
-        };
-        Some((l.to_csv(), svg))
-    } else {
-        None
-    };
-    print!("{}", report(args, &what, &s));
-    if let Some((csv, svg)) = files {
         if let Some(p) = &args.csv {
-            write_file(p, csv.as_bytes())?;
-            println!("wrote {}", p.display());
+            files.push((p, l.to_csv().into_bytes()));
         }
-        if let (Some(p), Some(svg)) = (&args.plot, svg) {
-            write_file(p, svg.as_bytes())?;
-            println!("wrote {}", p.display());
+        if let Some(p) = &args.plot {
+            files.push((p, root_locus_svg(&l, &format!("Root locus, {}", short(args)), args.zeta)?.into_bytes()));
         }
+    }
+    let refs: Vec<(&std::path::Path, &[u8])> = files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    write_files(&refs)?;
+    print!("{}", report(args, &what, &s));
+    for (p, _) in &files {
+        println!("wrote {}", p.display());
     }
     Ok(())
 }
