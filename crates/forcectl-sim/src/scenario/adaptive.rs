@@ -703,8 +703,16 @@ impl<L: ForceLaw<f64, 1> + Probe, P: Perturbation> Recorder<'_, L, P> {
         };
         let out = self.ctl.step_sequenced(&input, sample.sequence);
         let estimate = Some(self.ctl.law().probe()[0]).filter(|k| !k.is_nan());
-        let view =
-            MainTickView { t_ns, sample, true_force, position, joint: plant.joint, output: &out, force_ref: f_d, estimate };
+        let view = MainTickView {
+            t_ns,
+            sample,
+            true_force,
+            position,
+            joint: plant.joint,
+            output: &out,
+            force_ref: f_d,
+            estimate,
+        };
         let q_d = self.perturbation.supervise(&view, &mut self.ctl).unwrap_or(out.command[0]);
         let [estimate, gain, lambda, covariance, updating] = self.ctl.law().probe();
         let contact = if surface.contact.in_contact() { 1.0 } else { 0.0 };
