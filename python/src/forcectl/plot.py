@@ -15,7 +15,8 @@ the axes it drew on.
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Optional, Sequence
+from contextlib import contextmanager
+from typing import Any, Iterator, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -24,15 +25,29 @@ from ._forcectl import ForceLoop
 __all__ = ["fixed_vs_adaptive", "force_traces", "root_locus", "sweep_map"]
 
 
-def _axes(ax: Any) -> Any:
-    if ax is not None:
-        return ax
+def _pyplot() -> Any:
     try:
         import matplotlib.pyplot as plt
     except ImportError as e:  # pragma: no cover - depends on the environment
         raise ImportError("plots need matplotlib: pip install 'forcectl[plot]'") from e
-    _, ax = plt.subplots()
-    return ax
+    return plt
+
+
+@contextmanager
+def _figure(ax: Any, *args: Any, **kwargs: Any) -> Iterator[Any]:
+    """The caller's axes, or new ones (``plt.subplots(*args, **kwargs)``)
+    that are closed again if drawing on them fails: a bad argument leaves no
+    half-drawn figure behind."""
+    if ax is not None:
+        yield ax
+        return
+    plt = _pyplot()
+    fig, new = plt.subplots(*args, **kwargs)
+    try:
+        yield new
+    except BaseException:
+        plt.close(fig)
+        raise
 
 
 def root_locus(
@@ -60,21 +75,21 @@ def root_locus(
     k_zeta = loop.gain_for_damping(zeta)
     g = np.asarray(gains, dtype=float) if gains is not None else np.linspace(1e-4, 1.5 * k_crit, 400)
     locus = loop.root_locus(g)
-    ax = _axes(ax)
-    th = np.linspace(0, 2 * np.pi, 400)
-    ax.plot(np.cos(th), np.sin(th), color="0.6", lw=0.8)
-    for j in range(locus.shape[1]):
-        ax.plot(locus[:, j].real, locus[:, j].imag, ".", ms=1.5, color="C0")
-    for k, name, c in ((k_crit, f"critical K_f = {k_crit:.4g} rad/N", "C3"), (k_zeta, f"ζ = {zeta}: K_f = {k_zeta:.4g} rad/N", "C2")):
-        p = loop.poles(k)
-        ax.plot(p.real, p.imag, "x", color=c, label=name)
-    z0 = loop.plant.poles()
-    ax.plot(z0.real, z0.imag, "k+", label="open-loop poles")
-    ax.set_aspect("equal")
-    ax.set_xlabel("Re z")
-    ax.set_ylabel("Im z")
-    ax.set_title("Discrete root locus of the force loop")
-    ax.legend(loc="lower left", fontsize="small")
+    with _figure(ax) as ax:
+        th = np.linspace(0, 2 * np.pi, 400)
+        ax.plot(np.cos(th), np.sin(th), color="0.6", lw=0.8)
+        for j in range(locus.shape[1]):
+            ax.plot(locus[:, j].real, locus[:, j].imag, ".", ms=1.5, color="C0")
+        for k, name, c in ((k_crit, f"critical K_f = {k_crit:.4g} rad/N", "C3"), (k_zeta, f"ζ = {zeta}: K_f = {k_zeta:.4g} rad/N", "C2")):
+            p = loop.poles(k)
+            ax.plot(p.real, p.imag, "x", color=c, label=name)
+        z0 = loop.plant.poles()
+        ax.plot(z0.real, z0.imag, "k+", label="open-loop poles")
+        ax.set_aspect("equal")
+        ax.set_xlabel("Re z")
+        ax.set_ylabel("Im z")
+        ax.set_title("Discrete root locus of the force loop")
+        ax.legend(loc="lower left", fontsize="small")
     return ax
 
 
@@ -89,18 +104,18 @@ def force_traces(
     """Force against time for several runs (anything with ``time`` and
     ``force`` arrays, and ``force_ref`` for the reference line): seed 1
     Fig. 5–6, seed 2 Fig. 6, 8–12."""
-    ax = _axes(ax)
-    for i, r in enumerate(runs):
-        label = labels[i] if labels is not None and i < len(labels) else None
-        ax.plot(r.time, r.force, label=label, lw=1.0)
-    if reference and runs and "force_ref" in getattr(runs[0], "fields", ()):
-        ax.plot(runs[0].time, runs[0].force_ref, "k--", lw=0.8, label="reference")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("force (N)")
-    if title:
-        ax.set_title(title)
-    if labels or reference:
-        ax.legend(fontsize="small")
+    with _figure(ax) as ax:
+        for i, r in enumerate(runs):
+            label = labels[i] if labels is not None and i < len(labels) else None
+            ax.plot(r.time, r.force, label=label, lw=1.0)
+        if reference and runs and "force_ref" in getattr(runs[0], "fields", ()):
+            ax.plot(runs[0].time, runs[0].force_ref, "k--", lw=0.8, label="reference")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("force (N)")
+        if title:
+            ax.set_title(title)
+        if labels or reference:
+            ax.legend(fontsize="small")
     return ax
 
 
@@ -114,18 +129,16 @@ def fixed_vs_adaptive(
     """Seed 1 Fig. 5–6: the step response with the fixed and with the adaptive
     gain, and (if ``gain`` gives ``time`` and ``gain`` arrays) the estimated
     gain ``K_f = K_0 / K̂_se`` below. Returns the axes."""
-    if axes is None:
-        import matplotlib.pyplot as plt
-
-        n = 2 if gain is not None else 1
-        _, axes = plt.subplots(n, 1, sharex=True, squeeze=False)
-        axes = axes[:, 0]
-    force_traces([fixed, adaptive], ["fixed gain", "adaptive gain"], ax=axes[0])
-    if gain is not None:
-        axes[1].plot(gain["time"], gain["gain"], color="C2")
-        axes[1].set_ylabel("K_f (rad/N)")
-        axes[1].set_xlabel("time (s)")
-    return axes
+    n = 2 if gain is not None else 1
+    with _figure(axes, n, 1, sharex=True, squeeze=False) as drawn:
+        if axes is None:
+            drawn = drawn[:, 0]
+        force_traces([fixed, adaptive], ["fixed gain", "adaptive gain"], ax=drawn[0])
+        if gain is not None:
+            drawn[1].plot(gain["time"], gain["gain"], color="C2")
+            drawn[1].set_ylabel("K_f (rad/N)")
+            drawn[1].set_xlabel("time (s)")
+    return drawn
 
 
 def sweep_map(result: Any, metric: str = "overshoot_pct", *, ax: Any = None) -> Any:
@@ -135,19 +148,19 @@ def sweep_map(result: Any, metric: str = "overshoot_pct", *, ax: Any = None) -> 
         raise ValueError("the sweep ran with metrics=False")
     values = np.asarray(result.metrics[metric])
     names = list(result.axes)
-    ax = _axes(ax)
-    if len(names) == 2:
-        x, y = result.axes[names[1]], result.axes[names[0]]
-        m = ax.pcolormesh(x, y, values, shading="nearest")
-        ax.figure.colorbar(m, ax=ax, label=metric)
-        ax.set_xlabel(names[1])
-        ax.set_ylabel(names[0])
-    elif len(names) == 1:
-        ax.plot(result.axes[names[0]], values)
-        ax.set_xlabel(names[0])
-        ax.set_ylabel(metric)
-    else:
-        ax.plot(values.ravel(), ".")
-        ax.set_xlabel("run")
-        ax.set_ylabel(metric)
+    with _figure(ax) as ax:
+        if len(names) == 2:
+            x, y = result.axes[names[1]], result.axes[names[0]]
+            m = ax.pcolormesh(x, y, values, shading="nearest")
+            ax.figure.colorbar(m, ax=ax, label=metric)
+            ax.set_xlabel(names[1])
+            ax.set_ylabel(names[0])
+        elif len(names) == 1:
+            ax.plot(result.axes[names[0]], values)
+            ax.set_xlabel(names[0])
+            ax.set_ylabel(metric)
+        else:
+            ax.plot(values.ravel(), ".")
+            ax.set_xlabel("run")
+            ax.set_ylabel(metric)
     return ax
