@@ -438,7 +438,7 @@ pub struct ControllerLimits {
     pub max_force: f64,
     /// A speed limit on the axis side, rad/s: the axis CPU limits the rate
     /// of its interpolated set-point (the core's
-    /// [`Limiter`](forcectl::Limiter) at the axis period) and clamps its
+    /// [`Limiter`] at the axis period) and clamps its
     /// velocity, whatever the exchange delivers; `None`: no limit. Joint
     /// plant only.
     pub axis_max_speed: Option<f64>,

@@ -448,7 +448,7 @@ impl Perturbation for Injector {
                         s.sequence = self.last.sequence;
                     }
                 }
-                FaultKind::Spike if k % 23 == 0 => s.value = 10.0 * FORCE,
+                FaultKind::Spike if k.is_multiple_of(23) => s.value = 10.0 * FORCE,
                 FaultKind::Saturation => s.value = SENSOR_RANGE,
                 _ => {}
             }
@@ -556,7 +556,7 @@ impl Perturbation for Injector {
         let k = self.tick_index(t_ns);
         match self.spec.kind {
             FaultKind::LostSetPoints if k < 3 || k % 7 == 3 => Handover::Lost,
-            FaultKind::LateSetPoints if k % 3 == 0 => Handover::Late(6_000_000),
+            FaultKind::LateSetPoints if k.is_multiple_of(3) => Handover::Late(6_000_000),
             _ => Handover::OnTime,
         }
     }
