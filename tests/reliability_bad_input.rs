@@ -12,9 +12,9 @@
 //! and the "nothing left behind" half for the `forcectl` binary.
 //!
 //! The binary is the `forcectl-cli` package's; this package cannot name it
-//! through `CARGO_BIN_EXE_*`, so the first test that needs it asks cargo to
-//! build it (a no-op after `cargo test`, which has built it already) and
-//! uses the path cargo reports.
+//! through `CARGO_BIN_EXE_*`, so the first test that needs it asks cargo
+//! for the workspace's test build (a no-op after `cargo test`, which has
+//! built it already) and uses the path cargo reports.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -141,27 +141,36 @@ fn b2_a_log_that_cannot_be_created_leaves_nothing_and_names_the_path() {
 
 // --------------------------------------------------------------------- CLI
 
-/// The `forcectl` binary, built by cargo once per test run.
+/// The `forcectl` binary, as cargo builds it for the workspace's tests.
+///
+/// `cargo test --no-run` with this run's package selection (the default
+/// members) is the build `cargo test` has just done, so after it this is a
+/// no-op; `cargo build -p forcectl-cli` would unify other features and
+/// rebuild.
 fn forcectl_bin() -> &'static Path {
     static BIN: OnceLock<PathBuf> = OnceLock::new();
     BIN.get_or_init(|| {
         let mut cmd = Command::new(env!("CARGO"));
-        cmd.args(["build", "-p", "forcectl-cli", "--bin", "forcectl", "--message-format=json"]);
+        cmd.args(["test", "--no-run", "--message-format=json"]);
+        cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
         if std::env::current_exe().unwrap().components().any(|c| c.as_os_str() == "release") {
             cmd.arg("--release");
         }
         let out = cmd.output().expect("cargo runs");
-        assert!(out.status.success(), "cargo build failed:\n{}", String::from_utf8_lossy(&out.stderr));
+        assert!(out.status.success(), "cargo failed:\n{}", String::from_utf8_lossy(&out.stderr));
         let stdout = String::from_utf8_lossy(&out.stdout);
         let key = "\"executable\":\"";
-        let line = stdout
+        stdout
             .lines()
-            .filter(|l| l.contains("\"reason\":\"compiler-artifact\"") && l.contains(key))
-            .find(|l| l.contains("forcectl-cli"))
-            .expect("cargo reports the binary");
-        let start = line.find(key).unwrap() + key.len();
-        let end = start + line[start..].find('"').unwrap();
-        PathBuf::from(&line[start..end])
+            .filter(|l| l.contains("\"reason\":\"compiler-artifact\""))
+            .filter_map(|l| {
+                let start = l.find(key)? + key.len();
+                let end = start + l[start..].find('"')?;
+                Some(PathBuf::from(&l[start..end]))
+            })
+            // The binary itself, not its unit-test harness (`forcectl-<hash>`).
+            .find(|p| p.file_name().is_some_and(|n| n == "forcectl"))
+            .expect("cargo reports the forcectl binary")
     })
 }
 
