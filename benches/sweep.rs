@@ -1,0 +1,101 @@
+//! The batched sweep engine (`forcectl_sim::sweep`): 10 000 force step
+//! responses of 1000 samples on seed 1's printed `G(z)` — the incremental
+//! PI of eq. 9 (ξ = 0.997) on a 100 × 100 grid of `K_f` in [0.01, 0.2]
+//! rad/N × `K_se` in [100, 1000] N/rad, a 70 N step — on all cores. The same
+//! work as `benches/sweep_peers.py`, which compares it with python-control,
+//! `scipy.signal.dlsim` and batched NumPy.
+//!
+//! ```text
+//! cargo bench --bench sweep
+//! ```
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use forcectl_sim::scenario::StepScenario;
+use forcectl_sim::sweep::{
+    RunMetrics, StepRuns, SweepBuffers, SweepControl, SweepOptions, sweep_step, sweep_step_into,
+};
+
+mod common;
+
+const SIDE: usize = 100;
+const SAMPLES: usize = 1000;
+
+fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect()
+}
+
+fn sweep(c: &mut Criterion) {
+    // The grid, gain-major as NumPy's meshgrid(indexing="ij").ravel().
+    let (g, k) = (linspace(0.01, 0.2, SIDE), linspace(100.0, 1000.0, SIDE));
+    let gain: Vec<f64> = g.iter().flat_map(|&x| std::iter::repeat_n(x, SIDE)).collect();
+    let stiffness: Vec<f64> = (0..SIDE).flat_map(|_| k.iter().copied()).collect();
+    let runs = StepRuns {
+        gain: &gain,
+        stiffness: &stiffness,
+        xi: &[0.997],
+        force_ref: &[70.0],
+        max_command: &[100.0],
+        max_rate: &[1e4],
+    };
+    let base = StepScenario { duration_ns: SAMPLES as u64 * 10_000_000, ..StepScenario::seed1() };
+    let n = runs.len();
+    let control = SweepControl::new();
+
+    // What the Python module does (a fresh output array per call): traces.
+    let opts = SweepOptions { threads: 0, traces: true, metrics: false };
+    let out = sweep_step(&base, &runs, opts, &control).unwrap();
+    assert_eq!((out.runs, out.samples), (n, SAMPLES));
+    c.bench_function("sweep/10000x1000/traces", |b| {
+        b.iter(|| black_box(sweep_step(&base, black_box(&runs), opts, &control).unwrap()))
+    });
+    let opts = SweepOptions { threads: 0, traces: true, metrics: true };
+    c.bench_function("sweep/10000x1000/traces+metrics", |b| {
+        b.iter(|| black_box(sweep_step(&base, black_box(&runs), opts, &control).unwrap()))
+    });
+    let opts = SweepOptions { threads: 0, traces: false, metrics: true };
+    c.bench_function("sweep/10000x1000/metrics-only", |b| {
+        b.iter(|| black_box(sweep_step(&base, black_box(&runs), opts, &control).unwrap()))
+    });
+    // Traces into a buffer reused across calls (no page faults on output).
+    let mut force = vec![0.0; n * SAMPLES];
+    let mut metrics = vec![
+        RunMetrics {
+            rise_time: 0.0,
+            overshoot_pct: 0.0,
+            settling_time: 0.0,
+            steady_state_error: 0.0,
+            peak: 0.0,
+            max_force: 0.0,
+            contact_losses: 0
+        };
+        n
+    ];
+    c.bench_function("sweep/10000x1000/traces-into-buffer", |b| {
+        b.iter(|| {
+            let buffers = SweepBuffers { force: Some(&mut force), metrics: None };
+            sweep_step_into(&base, black_box(&runs), 0, &control, buffers).unwrap();
+        })
+    });
+    c.bench_function("sweep/10000x1000/traces+metrics-into-buffer", |b| {
+        b.iter(|| {
+            let buffers = SweepBuffers { force: Some(&mut force), metrics: Some(&mut metrics) };
+            sweep_step_into(&base, black_box(&runs), 0, &control, buffers).unwrap();
+        })
+    });
+    // One thread, for the scaling.
+    c.bench_function("sweep/10000x1000/traces-into-buffer-1thread", |b| {
+        b.iter(|| {
+            let buffers = SweepBuffers { force: Some(&mut force), metrics: None };
+            sweep_step_into(&base, black_box(&runs), 1, &control, buffers).unwrap();
+        })
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = common::long(30, 10);
+    targets = sweep
+}
+criterion_main!(benches);
