@@ -155,6 +155,15 @@ fn estimator<T: Scalar, const N: usize>(c: &mut Criterion) {
         let mut est = StiffnessEstimator::new(cfg).unwrap();
         est.arm();
         let contact = [true; N];
+        // The timed path is the updating one: all but a few samples (near
+        // the turning points of the motion) update every axis.
+        let mut probe = est;
+        let mut updated = 0;
+        for i in 0..2 * TABLE {
+            probe.step(&f[i & MASK], &x[i & MASK], &contact);
+            updated += probe.updating().iter().filter(|&&u| u).count();
+        }
+        assert!(updated >= 2 * TABLE * N * 15 / 16, "{name}: {updated} of {} updates", 2 * TABLE * N);
         let mut k = 0;
         c.bench_function(&format!("estimator/{name}/{t}/N{N}"), |b| {
             b.iter(|| {
@@ -164,8 +173,6 @@ fn estimator<T: Scalar, const N: usize>(c: &mut Criterion) {
                 black_box(out)
             })
         });
-        // Every sample updated: the timed path is the updating one.
-        assert!(est.updating().iter().all(|&u| u), "{name}: the estimator did not update");
     }
 }
 
@@ -375,6 +382,17 @@ fn whole_tick<T: Scalar, const N: usize>(c: &mut Criterion, fsel: [i8; N], varia
     let t = scalar_name::<T>();
     let input = tick_inputs::<T, N>();
 
+    // The timed path: every force axis in contact, excited, adapting.
+    let mut probe = controller::<T, N>(fsel);
+    let adapted = fsel.iter().filter(|&&s| s != 0).count();
+    let mut updated = 0;
+    for k in 0..2 * TABLE {
+        let out = probe.step(&input[k & MASK]);
+        assert!(out.fault.is_none() && out.contact.iter().filter(|&&c| c).count() == adapted);
+        updated += probe.law().estimator().updating().iter().filter(|&&u| u).count();
+    }
+    assert!(updated >= 2 * TABLE * adapted * 15 / 16, "{updated} of {} updates", 2 * TABLE * adapted);
+
     // Controller, delay line and interpolation: one main period.
     let mut ctl = controller::<T, N>(fsel);
     let mut link = AxisLink::<T, N, 4>::new(AxisLinkConfig::default()).unwrap();
@@ -393,9 +411,6 @@ fn whole_tick<T: Scalar, const N: usize>(c: &mut Criterion, fsel: [i8; N], varia
             black_box(acc)
         })
     });
-    let adapted = fsel.iter().filter(|&&s| s != 0).count();
-    assert_eq!(ctl.law().estimator().updating().iter().filter(|&&u| u).count(), adapted, "not every axis adapted");
-    assert!(ctl.law().gain().gain().iter().all(|g| g.finite()));
 
     // The controller alone.
     let mut ctl = controller::<T, N>(fsel);

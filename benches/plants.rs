@@ -124,30 +124,32 @@ fn elastic_arm(c: &mut Criterion) {
 
     // One fine step with contact, as the work cell makes it: the arm's exact
     // step, forward kinematics and J at the new pose, the plate's wrench
-    // from the TCP pose and twist, and Jᵀ w for the next step. The probe
-    // rests 0.5 mm deep in the pad (5 N).
-    let mut arm = ElasticArm::new(s.cfg.clone()).unwrap();
-    let mut q = s.q0;
+    // from the TCP pose and twist, and Jᵀ w for the next step. Every
+    // iteration starts from the same state (a fresh copy, made outside the
+    // timing), the probe resting 0.5 mm deep in the pad (5 N).
     let below = ur3::joints(&s.arm, &ur3::stroke_pose(0.0, ur3::STROKE_Z - 5e-4), &s.q0).unwrap();
-    q.copy_from(&below);
-    arm.rest_at(&q);
+    let mut pressed = ElasticArm::new(s.cfg.clone()).unwrap();
+    pressed.rest_at(&below);
     let mut env = plate();
-    let mut tau_ext = SVector::<f64, 6>::zeros();
-    let hold = SVector::<f64, 6>::zeros();
-    let mut k = 0;
+    let frames = pressed.chain().frames(&below);
+    let w0 = env.wrench(&frames.tcp, &Vector6::zeros());
+    assert!(w0[2] > 4.0, "the probe is not pressing: {w0}");
+    let tau_ext0 = pressed.chain().jacobian_of(&frames).transpose() * w0;
+    let hold = -tau_ext0;
     c.bench_function("plant/ElasticArm6.step+contact", |b| {
-        b.iter(|| {
-            arm.step(black_box(&hold), &tau_ext);
-            let q = arm.link_position();
-            let frames = arm.chain().frames(&q);
-            let jac = arm.chain().jacobian_of(&frames);
-            let w = env.wrench(&frames.tcp, &(jac * arm.link_velocity()));
-            tau_ext = jac.transpose() * w;
-            k += 1;
-            black_box(w[2])
-        })
+        b.iter_batched_ref(
+            || pressed.clone(),
+            |arm| {
+                arm.step(black_box(&hold), &tau_ext0);
+                let q = arm.link_position();
+                let frames = arm.chain().frames(&q);
+                let jac = arm.chain().jacobian_of(&frames);
+                let w = env.wrench(&frames.tcp, &(jac * arm.link_velocity()));
+                black_box(jac.transpose() * w)
+            },
+            BatchSize::SmallInput,
+        )
     });
-    assert!(tau_ext.norm() > 0.0, "the probe is not in contact");
 }
 
 /// A UR3 polishing a polymer plate through its Jacobian-transpose velocity

@@ -143,7 +143,8 @@ impl<T: Scalar, const N: usize> AdaptableGain<T, N> for OuterLaw<T, N> {
                 }
             }
         }
-        // Every gain is finite and non-negative, so this cannot fail.
-        let _ = self.set_gains(&new);
+        // Every gain is finite and non-negative: the old ones were checked,
+        // and each new kp, kd, ki is finite and a positive multiple of one.
+        self.apply_gains(&new);
     }
 }

@@ -395,13 +395,20 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     /// ```
     pub fn set_gains(&mut self, gains: &OuterGains<T, N>) -> Result<(), ConfigError> {
         gains.validate()?;
+        self.apply_gains(gains);
+        Ok(())
+    }
+
+    /// [`set_gains`](Self::set_gains) without the check, for callers that
+    /// have proven every gain finite and `>= 0` (the adaptive retuning of
+    /// [`AdaptableGain`](super::AdaptableGain), on every adapted tick).
+    pub(super) fn apply_gains(&mut self, gains: &OuterGains<T, N>) {
         self.gains = *gains;
         self.c = Coefficients::new(gains, self.period, self.inv_period);
         for i in 0..N {
             let v = self.c.terms(i, self.e_prev[i], self.de_prev[i], self.v_prev[i], self.fd_prev[i]);
             self.absorb(i, self.limiter.output()[i], v);
         }
-        Ok(())
     }
 
     /// Engages the law on the robot's current command `command` (units of

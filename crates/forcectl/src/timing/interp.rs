@@ -248,21 +248,26 @@ impl<T: Scalar, const N: usize> Interpolator<T, N> {
         let d10 = three * u2 - four * u + one;
         let d11 = three * u2 - two * u;
         let (s, e) = (&self.start, &self.end);
-        let mut out = SetPoint::at_rest(SVector::zeros());
-        for i in 0..N {
-            let (q0, v0, q1, v1) = (s.position[i], s.velocity[i], e.position[i], e.velocity[i]);
-            let mut q = h00 * q0 + h01 * q1 + self.period * (h10 * v0 + h11 * v1);
-            if !q.finite() {
-                q = (one - u) * q0 + u * q1;
-                if !q.finite() {
-                    q = q1;
+        // Whole vectors first, the same operations in the same order on every
+        // axis, so that the compiler can use vector instructions; the rare
+        // overflow is repaired afterwards, axis by axis.
+        let mut q = s.position * h00 + e.position * h01 + (s.velocity * h10 + e.velocity * h11) * self.period;
+        let mut v = (s.position - e.position) * d00 * self.rate + s.velocity * d10 + e.velocity * d11;
+        if !(q.iter().all(|x| x.finite()) && v.iter().all(|x| x.finite())) {
+            for i in 0..N {
+                let (q0, q1) = (s.position[i], e.position[i]);
+                if !q[i].finite() {
+                    q[i] = (one - u) * q0 + u * q1;
+                    if !q[i].finite() {
+                        q[i] = q1;
+                    }
+                }
+                if !v[i].finite() {
+                    v[i] = T::zero();
                 }
             }
-            let v = d00 * (q0 - q1) * self.rate + d10 * v0 + d11 * v1;
-            out.position[i] = q;
-            out.velocity[i] = if v.finite() { v } else { T::zero() };
         }
-        out
+        SetPoint::new(q, v)
     }
 
     /// Replaces non-finite entries by the previous knot's.
