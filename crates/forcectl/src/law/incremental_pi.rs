@@ -94,8 +94,34 @@ impl<T: Scalar, const N: usize> IncrementalPi<T, N> {
 
     /// One step of eq. 9 with the force error `e = f_d − f` (N) per axis;
     /// returns the limited `q_d(k)`.
-    #[inline]
+    ///
+    /// Always inlined: the common path is a few vector operations, and the
+    /// batched sweep (`forcectl_sim::sweep`) needs it compiled into its
+    /// AVX2/AVX-512 functions rather than called at the baseline width.
+    #[inline(always)]
     pub fn step(&mut self, error: &SVector<T, N>) -> SVector<T, N> {
+        // All axes at once, with the operations of the per-axis loop of
+        // `step_guarded` (so that the compiler can use vector instructions),
+        // when every increment is finite: exactly when every error is finite
+        // and no product overflows. Otherwise the guarded loop redoes the
+        // step axis by axis.
+        let inc = self.gain.component_mul(error) - self.gain_xi.component_mul(&self.e_prev);
+        if !inc.iter().fold(true, |ok, x| ok & x.finite()) {
+            return self.step_guarded(error);
+        }
+        for i in 0..N {
+            let (q, s) = self.limiter.limit(i, self.limiter.output()[i] + inc[i]);
+            self.limiter.commit(i, q, s);
+        }
+        self.e_prev = *error;
+        *self.limiter.output()
+    }
+
+    /// [`step`](Self::step) axis by axis, holding an axis whose error is not
+    /// finite and bounding overflowing products; out of line, as it is rare.
+    #[cold]
+    #[inline(never)]
+    fn step_guarded(&mut self, error: &SVector<T, N>) -> SVector<T, N> {
         for i in 0..N {
             let e = error[i];
             if !e.finite() {

@@ -253,7 +253,7 @@ impl<T: Scalar, const N: usize> Interpolator<T, N> {
         // overflow is repaired afterwards, axis by axis.
         let mut q = s.position * h00 + e.position * h01 + (s.velocity * h10 + e.velocity * h11) * self.period;
         let mut v = (s.position - e.position) * d00 * self.rate + s.velocity * d10 + e.velocity * d11;
-        if !(q.iter().all(|x| x.finite()) && v.iter().all(|x| x.finite())) {
+        if !q.iter().chain(v.iter()).fold(true, |ok, x| ok & x.finite()) {
             for i in 0..N {
                 let (q0, q1) = (s.position[i], e.position[i]);
                 if !q[i].finite() {
