@@ -9,7 +9,10 @@ interval and the fastest and slowest sample (time per iteration), in the
 unit that suits it, grouped by the first part of the id; with ``--ratio
 A=B``, the ratio of two medians from the same run.
 
-    python3 benches/report.py [--filter REGEX] [--ratio ID_A=ID_B ...] [--json]
+    python3 benches/report.py [--filter REGEX] [--ratio ID_A=ID_B ...] [--baseline NAME] [--json]
+
+``--baseline NAME`` reads a run saved with criterion's ``--save-baseline
+NAME`` instead of the latest one (``new``).
 
 Standard library only; run it after ``cargo bench``.
 """
@@ -26,9 +29,9 @@ from typing import Dict, List, Tuple
 ROOT = Path(__file__).resolve().parent.parent / "target" / "criterion"
 
 
-def load() -> Dict[str, dict]:
+def load(baseline: str = "new") -> Dict[str, dict]:
     out: Dict[str, dict] = {}
-    for bench in sorted(ROOT.glob("**/new/benchmark.json")):
+    for bench in sorted(ROOT.glob(f"**/{baseline}/benchmark.json")):
         new = bench.parent
         meta = json.loads(bench.read_text())
         est = json.loads((new / "estimates.json").read_text())
@@ -65,9 +68,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--filter", default="", help="regular expression on the benchmark id")
     ap.add_argument("--ratio", action="append", default=[], help="ID_A=ID_B: median of A over median of B")
+    ap.add_argument("--baseline", default="new", help="criterion baseline to read (default: the latest run)")
     ap.add_argument("--json", action="store_true", help="print the numbers as JSON instead")
     args = ap.parse_args()
-    data = {k: v for k, v in load().items() if re.search(args.filter, k)}
+    everything = load(args.baseline)
+    data = {k: v for k, v in everything.items() if re.search(args.filter, k)}
     if not data:
         sys.exit(f"no criterion results matching {args.filter!r} under {ROOT}")
     if args.json:
@@ -79,7 +84,6 @@ def main() -> None:
     for g, rows in groups.items():
         print(f"\n### {g}\n")
         print(table(rows))
-    everything = load()
     for spec in args.ratio:
         a, b = spec.split("=")
         ra, rb = everything[a]["median"], everything[b]["median"]

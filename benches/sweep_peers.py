@@ -8,7 +8,8 @@ The work: seed 1's printed G(z) at 10 ms, the incremental PI of seed 1 eq. 9
 Peers, each timed in this one process (median of --repeat runs):
 
 - ``forcectl.sweep`` (Rust: 16 runs per instruction stream, all cores, GIL
-  released), with and without the per-run step metrics;
+  released), with and without the per-run step metrics, and with the
+  metrics only (no traces);
 - hand-written batched NumPy: all runs as one vector per signal, stepped tick
   by tick with the same operations (unilateral contact, PI, output limits,
   transposed direct form II), checked against forcectl;
@@ -21,11 +22,17 @@ slow, so by default they run on --subset runs and their time is scaled to
 10 000 runs (marked "scaled" in the table); --full runs them on all.
 
     python benches/sweep_peers.py [--repeat 5] [--subset 500] [--full]
+
+The first lines name the machine (processor, cores), the date and the load
+average before and after the run, for BENCHMARKS.md.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
+import os
+import platform
 import statistics
 import time
 from typing import Callable, List, Tuple
@@ -56,6 +63,32 @@ def run_forcectl(metrics: bool) -> np.ndarray:
     r = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS, samples=SAMPLES, metrics=metrics, progress=False)
     assert r.force is not None
     return r.force.reshape(-1, SAMPLES)
+
+
+def run_forcectl_metrics_only() -> np.ndarray:
+    r = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS, samples=SAMPLES, traces=False, progress=False)
+    assert r.force is None
+    return np.empty(0)
+
+
+def machine() -> str:
+    """Processor model, cores, date and the load average now."""
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            names = [ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")]
+        model = names[0] if names else model
+    except OSError:
+        pass
+    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    return f"{model}, {os.cpu_count()} cores, {now}"
+
+
+def load() -> str:
+    try:
+        return " ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "n/a"
 
 
 def run_numpy() -> np.ndarray:
@@ -135,11 +168,14 @@ def main() -> None:
     n = GAINS.size * STIFFNESS.size
     subset = n if args.full else min(args.subset, n)
 
+    print(f"machine: {machine()}; load average (1, 5, 15 min) before: {load()}")
     rows = []
     t_fc, ours = timed(lambda: run_forcectl(metrics=False), args.repeat)
     rows.append(("forcectl.sweep (traces)", t_fc, n, False))
     t_fcm, _ = timed(lambda: run_forcectl(metrics=True), args.repeat)
     rows.append(("forcectl.sweep (traces + metrics)", t_fcm, n, False))
+    t_fmo, _ = timed(run_forcectl_metrics_only, args.repeat)
+    rows.append(("forcectl.sweep (metrics only)", t_fmo, n, False))
     t_np, batched = timed(run_numpy, max(1, min(args.repeat, 3)))
     rows.append(("batched NumPy", t_np, n, False))
     np.testing.assert_allclose(batched, ours, rtol=1e-12, atol=1e-9)
@@ -162,6 +198,7 @@ def main() -> None:
         print(f"{name:45s} {t * 1e3:9.1f} ms {t / t_fc:10.1f}×{note}")
     print(f"batched NumPy equals forcectl (rtol 1e-12); on {int(never_lost.sum())} runs that never lose contact "
           f"python-control differs by at most {dev_ctl:.2e} N, dlsim by {dev_dl:.2e} N")
+    print(f"load average (1, 5, 15 min) after: {load()}")
 
 
 if __name__ == "__main__":
