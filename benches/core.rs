@@ -28,7 +28,7 @@ use forcectl::{
 use nalgebra::SVector;
 
 mod common;
-use common::{TABLE, motion, scalar_name, uniform, uniform_f64};
+use common::{TABLE, ThreadCpuTime, motion, scalar_name, uniform, uniform_f64};
 
 const MASK: usize = TABLE - 1;
 
@@ -49,7 +49,7 @@ fn law_inputs<T: Scalar, const N: usize>() -> Vec<OuterInput<T, N>> {
     force.into_iter().zip(velocity).map(|(force, velocity)| OuterInput { force_ref: v(5.0), force, velocity }).collect()
 }
 
-fn laws<T: Scalar, const N: usize>(c: &mut Criterion) {
+fn laws<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
     let (t, x) = (scalar_name::<T>(), law_inputs::<T, N>());
     // Seed 2 Table 6's gains (K_d scaled so that noise does not saturate the
     // output), the UR3's 8 ms period is not needed: 2 ms, the sensor rate.
@@ -108,7 +108,7 @@ fn laws<T: Scalar, const N: usize>(c: &mut Criterion) {
 // ---------------------------------------------------------------------------
 // Filters.
 
-fn filters<T: Scalar, const N: usize>(c: &mut Criterion) {
+fn filters<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
     let (t, u) = (scalar_name::<T>(), uniform::<T, N>(5, -10.0, 10.0));
     let mut lp = LowPass::<T, N>::new(LowPassConfig { pole: T::of(50.0), period: T::of(0.002) }).unwrap();
     let mut k = 0;
@@ -143,7 +143,7 @@ fn contact_samples<T: Scalar, const N: usize>() -> (Vec<SVector<T, N>>, Vec<SVec
     (x, f)
 }
 
-fn estimator<T: Scalar, const N: usize>(c: &mut Criterion) {
+fn estimator<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
     let t = scalar_name::<T>();
     let (x, f) = contact_samples::<T, N>();
     let cfg = StiffnessEstimatorConfig::<T, N>::nominal(v(350.0), v(1e-4));
@@ -214,7 +214,7 @@ impl ScalarRls {
     }
 }
 
-fn estimator_peer(c: &mut Criterion) {
+fn estimator_peer(c: &mut Criterion<ThreadCpuTime>) {
     let (x, f) = contact_samples::<f64, 1>();
     let mut rls = ScalarRls::new(0.05, 0.01, 350.0, 1e11, 0.995);
     let mut k = 0;
@@ -231,7 +231,7 @@ fn estimator_peer(c: &mut Criterion) {
 // ---------------------------------------------------------------------------
 // Single-axis PI against the `pid` crate.
 
-fn pi_peer(c: &mut Criterion) {
+fn pi_peer(c: &mut Criterion<ThreadCpuTime>) {
     // The same PI on both sides: K_p = 0.001, K_i = 1e-4 per second at
     // 2 ms (the `pid` crate takes the integral gain per sample), output and
     // integral limited to ±0.05, force reference 5 N.
@@ -274,7 +274,7 @@ fn pi_peer(c: &mut Criterion) {
 // ---------------------------------------------------------------------------
 // Timing: the interpolator and the main → axis link.
 
-fn timing<T: Scalar, const N: usize>(c: &mut Criterion) {
+fn timing<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
     let t = scalar_name::<T>();
     let knots = uniform::<T, N>(9, -0.5, 0.5);
     let cfg = InterpolatorConfig { period_ns: MAIN_NS, velocity: KnotVelocity::Backward1 };
@@ -378,7 +378,7 @@ fn tick_inputs<T: Scalar, const N: usize>() -> Vec<ControllerInput<T, N, N>> {
         .collect()
 }
 
-fn whole_tick<T: Scalar, const N: usize>(c: &mut Criterion, fsel: [i8; N], variant: &str) {
+fn whole_tick<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>, fsel: [i8; N], variant: &str) {
     let t = scalar_name::<T>();
     let input = tick_inputs::<T, N>();
 
@@ -426,7 +426,7 @@ fn whole_tick<T: Scalar, const N: usize>(c: &mut Criterion, fsel: [i8; N], varia
 
 /// The parts of the 6-axis tick timed alone (f64), for the breakdown in
 /// BENCHMARKS.md: conditioning, guard, the adaptive law.
-fn tick_parts(c: &mut Criterion) {
+fn tick_parts(c: &mut Criterion<ThreadCpuTime>) {
     const N: usize = 6;
     let input = tick_inputs::<f64, N>();
     let cfg =
@@ -475,7 +475,7 @@ fn tick_parts(c: &mut Criterion) {
     });
 }
 
-fn all_f32_f64<const N: usize>(c: &mut Criterion) {
+fn all_f32_f64<const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
     laws::<f32, N>(c);
     laws::<f64, N>(c);
     filters::<f32, N>(c);
@@ -486,13 +486,13 @@ fn all_f32_f64<const N: usize>(c: &mut Criterion) {
     timing::<f64, N>(c);
 }
 
-fn one_axis(c: &mut Criterion) {
+fn one_axis(c: &mut Criterion<ThreadCpuTime>) {
     all_f32_f64::<1>(c);
     whole_tick::<f32, 1>(c, [1], "adaptive-PIV");
     whole_tick::<f64, 1>(c, [1], "adaptive-PIV");
 }
 
-fn six_axes(c: &mut Criterion) {
+fn six_axes(c: &mut Criterion<ThreadCpuTime>) {
     all_f32_f64::<6>(c);
     // All six axes force controlled (the worst case: six estimators and six
     // gains updated every tick), and the selection of tests/no_alloc.rs
@@ -503,7 +503,7 @@ fn six_axes(c: &mut Criterion) {
     tick_parts(c);
 }
 
-fn peers(c: &mut Criterion) {
+fn peers(c: &mut Criterion<ThreadCpuTime>) {
     pi_peer(c);
     estimator_peer(c);
 }

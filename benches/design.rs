@@ -14,6 +14,7 @@ use forcectl_sim::plant::TfPlant;
 use forcectl_sim::scenario::{NOMINAL_STIFFNESS, Seed1Plant, design_tf};
 
 mod common;
+use common::ThreadCpuTime;
 
 /// `n` gains spaced logarithmically over `[lo, hi]`.
 fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -21,7 +22,7 @@ fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n).map(|i| lo * (r * i as f64 / (n - 1) as f64).exp()).collect()
 }
 
-fn design(c: &mut Criterion) {
+fn design(c: &mut Criterion<ThreadCpuTime>) {
     let printed = ForceLoop::new(TfPlant::seed1().tf(), NOMINAL_STIFFNESS, 0.997).unwrap();
     let joint_tf = design_tf(&Seed1Plant::Joint.step_plant(), NOMINAL_STIFFNESS).unwrap();
     let joint = ForceLoop::new(joint_tf, NOMINAL_STIFFNESS, 0.997).unwrap();

@@ -24,14 +24,14 @@ use forcectl_sim::sensor::{ForceSensor, ForceSensorConfig};
 use nalgebra::{Point3, SVector, Vector1, Vector3, Vector6};
 
 mod common;
-use common::{TABLE, uniform, uniform_f64};
+use common::{TABLE, ThreadCpuTime, uniform, uniform_f64};
 
 const MASK: usize = TABLE - 1;
 
 // ---------------------------------------------------------------------------
 // Seed 1.
 
-fn seed1(c: &mut Criterion) {
+fn seed1(c: &mut Criterion<ThreadCpuTime>) {
     let u = uniform_f64(20, -1.0, 1.0);
     let mut g = TfPlant::seed1();
     let mut k = 0;
@@ -63,7 +63,7 @@ fn seed1(c: &mut Criterion) {
 /// interpolation and position loop, the unilateral contact and the
 /// anti-alias filter at the 100 µs plant step (100 000 plant steps, 6 250
 /// axis ticks, 1 000 main ticks), trace and metrics included.
-fn joint_split(c: &mut Criterion) {
+fn joint_split(c: &mut Criterion<ThreadCpuTime>) {
     let plant = Seed1Plant::Joint.step_plant();
     let design = LoopDesign::new(&plant, NOMINAL_STIFFNESS, 0.997, 0.5).unwrap();
     let sc = StepScenario { plant, gain: design.gain, duration_ns: 10_000_000_000, ..StepScenario::seed1() };
@@ -107,7 +107,7 @@ fn plate() -> SurfaceContact {
     .unwrap()
 }
 
-fn elastic_arm(c: &mut Criterion) {
+fn elastic_arm(c: &mut Criterion<ThreadCpuTime>) {
     let s = ur3();
     let mut arm = ElasticArm::new(s.cfg.clone()).unwrap();
     arm.rest_at(&s.q0);
@@ -223,7 +223,7 @@ impl Polishing {
     }
 }
 
-fn workcell(c: &mut Criterion) {
+fn workcell(c: &mut Criterion<ThreadCpuTime>) {
     let s = ur3();
     // One robot period (8 ms: the motion loop and 160 fine steps) while
     // polishing, from the state reached after 2 s.
@@ -239,7 +239,7 @@ fn workcell(c: &mut Criterion) {
     });
 }
 
-fn polishing(c: &mut Criterion) {
+fn polishing(c: &mut Criterion<ThreadCpuTime>) {
     let s = ur3();
     // 60 s of polishing (7 500 robot periods, 1.2 million plant steps).
     let periods = 7_500;

@@ -18,6 +18,7 @@ use forcectl_sim::sweep::{
 };
 
 mod common;
+use common::{Clock, CpuTime};
 
 const SIDE: usize = 100;
 const SAMPLES: usize = 1000;
@@ -26,20 +27,37 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect()
 }
 
-fn sweep(c: &mut Criterion) {
-    // The grid, gain-major as NumPy's meshgrid(indexing="ij").ravel().
+/// The 100 × 100 grid, gain-major as NumPy's `meshgrid(indexing="ij").ravel()`.
+fn grid() -> (Vec<f64>, Vec<f64>) {
     let (g, k) = (linspace(0.01, 0.2, SIDE), linspace(100.0, 1000.0, SIDE));
     let gain: Vec<f64> = g.iter().flat_map(|&x| std::iter::repeat_n(x, SIDE)).collect();
     let stiffness: Vec<f64> = (0..SIDE).flat_map(|_| k.iter().copied()).collect();
-    let runs = StepRuns {
-        gain: &gain,
-        stiffness: &stiffness,
-        xi: &[0.997],
-        force_ref: &[70.0],
-        max_command: &[100.0],
-        max_rate: &[1e4],
-    };
-    let base = StepScenario { duration_ns: SAMPLES as u64 * 10_000_000, ..StepScenario::seed1() };
+    (gain, stiffness)
+}
+
+fn runs<'a>(gain: &'a [f64], stiffness: &'a [f64]) -> StepRuns<'a> {
+    StepRuns { gain, stiffness, xi: &[0.997], force_ref: &[70.0], max_command: &[100.0], max_rate: &[1e4] }
+}
+
+fn base() -> StepScenario {
+    StepScenario { duration_ns: SAMPLES as u64 * 10_000_000, ..StepScenario::seed1() }
+}
+
+const NO_METRICS: RunMetrics = RunMetrics {
+    rise_time: 0.0,
+    overshoot_pct: 0.0,
+    settling_time: 0.0,
+    steady_state_error: 0.0,
+    peak: 0.0,
+    max_force: 0.0,
+    contact_losses: 0,
+};
+
+/// All cores, wall clock.
+fn sweep(c: &mut Criterion) {
+    let (gain, stiffness) = grid();
+    let runs = runs(&gain, &stiffness);
+    let base = base();
     let n = runs.len();
     let control = SweepControl::new();
 
@@ -60,18 +78,7 @@ fn sweep(c: &mut Criterion) {
     });
     // Traces into a buffer reused across calls (no page faults on output).
     let mut force = vec![0.0; n * SAMPLES];
-    let mut metrics = vec![
-        RunMetrics {
-            rise_time: 0.0,
-            overshoot_pct: 0.0,
-            settling_time: 0.0,
-            steady_state_error: 0.0,
-            peak: 0.0,
-            max_force: 0.0,
-            contact_losses: 0
-        };
-        n
-    ];
+    let mut metrics = vec![NO_METRICS; n];
     c.bench_function("sweep/10000x1000/traces-into-buffer", |b| {
         b.iter(|| {
             let buffers = SweepBuffers { force: Some(&mut force), metrics: None };
@@ -84,18 +91,37 @@ fn sweep(c: &mut Criterion) {
             sweep_step_into(&base, black_box(&runs), 0, &control, buffers).unwrap();
         })
     });
-    // One thread, for the scaling.
-    c.bench_function("sweep/10000x1000/traces-into-buffer-1thread", |b| {
-        b.iter(|| {
-            let buffers = SweepBuffers { force: Some(&mut force), metrics: None };
-            sweep_step_into(&base, black_box(&runs), 1, &control, buffers).unwrap();
-        })
-    });
+}
+
+/// The CPU time of the whole process (every worker added up), on one
+/// worker thread and on all: the engine's cost, whatever else the machine
+/// runs. On an idle machine the wall time of `threads` workers is about
+/// this divided by `threads`.
+fn sweep_cpu(c: &mut Criterion<CpuTime>) {
+    let (gain, stiffness) = grid();
+    let runs = runs(&gain, &stiffness);
+    let base = base();
+    let control = SweepControl::new();
+    let mut force = vec![0.0; runs.len() * SAMPLES];
+    for threads in [1, 0] {
+        let name = if threads == 1 { "1thread" } else { "all-threads" };
+        c.bench_function(&format!("sweep-cpu/10000x1000/traces-into-buffer-{name}"), |b| {
+            b.iter(|| {
+                let buffers = SweepBuffers { force: Some(&mut force), metrics: None };
+                sweep_step_into(&base, black_box(&runs), threads, &control, buffers).unwrap();
+            })
+        });
+    }
 }
 
 criterion_group! {
     name = benches;
-    config = common::long(30, 10);
+    config = common::long_wall(30, 10);
     targets = sweep
 }
-criterion_main!(benches);
+criterion_group! {
+    name = cpu;
+    config = common::long_cpu(30, 10, Clock::Process);
+    targets = sweep_cpu
+}
+criterion_main!(benches, cpu);
