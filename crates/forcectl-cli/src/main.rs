@@ -37,6 +37,7 @@ task programs (an RRL subset, seed 1 Fig. 8) on a simulated robot.";
 const AFTER_LONG_HELP: &str = "\
 Examples:
   forcectl run models/programs/deburring.rrl --mcap run.mcap   seed 1's Fig. 8 program on the RIKO-like arm
+  forcectl run models/programs/polishing.rrl --robot models/ur3   seed 2's polishing task on the UR3
   forcectl design                                  seed 1's printed G(z), K_se = 350 N/rad, xi = 0.997
   forcectl design --plant joint --plot locus.svg   the joint model with its 20 ms loop delay, plotted
   forcectl reproduce --out out                     every claim: table on stdout, files in out/
@@ -122,7 +123,7 @@ const RUN_LONG_ABOUT: &str = "\
 Runs a task program written in the RRL subset of seed 1 (Fig. 8) on a simulated robot: the
 program is parsed and checked against the robot and its cell first (a bad program is reported
 with file, line and column, and nothing is written), then executed by a fixed-rate loop at the
-robot's main period (10 ms on the RIKO): the force controller of the core (incremental PI of
+robot's main period (10 ms on the RIKO, 8 ms on the UR3): the force controller of the core (incremental PI of
 seed 1 eq. 9 behind the adaptive gain of §2.3, the hybrid combination of eq. 1, the guard, the
 task phases) against the simulated arm, logging to MCAP off the loop through a bounded queue.
 At the end it prints the steps with their times, per FTRACK the phases and the force
@@ -151,10 +152,18 @@ The full reference is the documentation of forcectl_cli::program.
 
 The robot (--robot) is a model path without extension: models/riko106 loads models/riko106.urdf
 and models/riko106.toml (the .urdf with its .toml beside it works too). Its file stem chooses the
-simulated cell: riko106 is seed 1's deburring cell (§4): the RIKO-like arm under the split timing
-(10 ms main CPU, 1.6 ms axis CPU, 20 ms loop delay), Fig. 8's tool with a three-channel wrist
-sensor (channel 1 the normal force, 2 and 3 the torques about the tool's y and z), an edge with a
-bump; location 1 is the start of the edge, input 0 the switch at its end.
+simulated cell; there are two:
+  riko106  seed 1's deburring cell (§4): the RIKO-like arm under the split timing (10 ms main
+           CPU, 1.6 ms axis CPU, 20 ms loop delay), Fig. 8's tool with a three-channel wrist
+           sensor (channel 1 the normal force, 2 and 3 the torques about the tool's y and z), an
+           edge with a bump; location 1 is the start of the edge, input 0 the switch at its end;
+           approach at 10 mm/s.
+  ur3      seed 2's polishing cell (§5.3, §6.3): the UR3 with elastic joints, its Cartesian
+           position loop at 8 ms, the HEX-EB165 six-axis sensor at the TCP (channels Fx Fy Fz
+           Tx Ty Tz in the tool frame), the ball with the flexible polishing pad pointing down
+           on an aluminium plate 1 mm lower than taught and tilted; location 1 is the TCP on the
+           taught plate at the stroke's start, home 50 mm above it; no inputs; approach at 3 mm/s
+           (faster, the pad rebounds the tool at contact).
 
 The MCAP log (--mcap) has the channels /force, /pose, /joints, /controller and /events; the loop
 never waits for it (a full queue drops and counts messages). A run that fails after the log was
@@ -166,6 +175,8 @@ Examples:
       Fig. 8 on the RIKO-like deburring cell, as fast as possible
   forcectl run models/programs/deburring.rrl --mcap deburr.mcap --realtime
       the same at its 10 ms period against the wall clock, logged
+  forcectl run models/programs/polishing.rrl --robot models/ur3 --mcap polish.mcap
+      seed 2's polishing task on the UR3: 5 N, then 10 N, logged
   forcectl run my.rrl --signal 0=12.5
       input 0 goes high 12.5 s into the run (for UNTIL SIG 0)";
 
@@ -184,9 +195,10 @@ pub(crate) struct RunArgs {
     /// Keep the main period against the wall clock (sleep to each deadline; overruns reported).
     #[arg(long)]
     pub(crate) realtime: bool,
-    /// Speed of the approach to contact along the FTRACK's normal, mm/s (at most MAXSP).
-    #[arg(long, value_name = "MM/S", default_value_t = 10.0, value_parser = positive, allow_negative_numbers = true)]
-    pub(crate) approach_speed: f64,
+    /// Speed of the approach to contact along the FTRACK's normal, mm/s (at most MAXSP)
+    /// [default: the cell's, 10 on riko106, 3 on ur3].
+    #[arg(long, value_name = "MM/S", value_parser = positive, allow_negative_numbers = true)]
+    pub(crate) approach_speed: Option<f64>,
     /// Raise digital input N at SECONDS of simulated time (repeatable).
     #[arg(long, value_name = "N=SECONDS", value_parser = commands::run::parse_signal)]
     pub(crate) signal: Vec<(u8, f64)>,

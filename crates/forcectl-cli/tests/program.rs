@@ -104,7 +104,7 @@ fn polishing_program_parses() {
         assert_eq!(t.normal, Axis::Z);
         assert_eq!(t.normal_force(), force);
         assert_eq!(t.goals[1], Goal::Speed(speed * MM));
-        assert_eq!(t.until, Until::Time(12.0));
+        assert_eq!(t.until, Until::Time(20.0));
     }
     // SPEED = 20 % of 250 mm/s.
     let Action::Move { speed, .. } = task.steps[0].action else { panic!() };

@@ -96,10 +96,18 @@ fn a_bad_program_writes_nothing() {
         assert!(err.contains('^'), "the caret under the column: {err}");
         assert!(!log.exists(), "a log was created for a bad program");
     }
-    // A robot without a cell, and a missing robot file.
-    let o = forcectl(&["run", &fig8(), "--robot", "models/ur3", "--mcap", log.to_str().unwrap()]);
+    // A robot without a cell (the UR3's files under another name), and a
+    // missing robot file.
+    let models = tempfile::tempdir().unwrap();
+    for ext in ["urdf", "toml"] {
+        std::fs::copy(format!("{ROOT}/models/ur3.{ext}"), models.path().join(format!("other.{ext}"))).unwrap();
+    }
+    let other = models.path().join("other");
+    let o = forcectl(&["run", &fig8(), "--robot", other.to_str().unwrap(), "--mcap", log.to_str().unwrap()]);
     assert!(!o.status.success());
-    assert!(text(&o.stderr).contains("no simulated cell for the robot 'ur3'"), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(err.contains("no simulated cell for the robot 'other'"), "{err}");
+    assert!(err.contains("riko106") && err.contains("ur3"), "the cells are listed: {err}");
     let o = forcectl(&["run", &fig8(), "--robot", "models/nothing", "--mcap", log.to_str().unwrap()]);
     assert!(text(&o.stderr).contains("no file"), "{}", text(&o.stderr));
     assert!(!log.exists());
@@ -140,6 +148,52 @@ fn the_log_reads_back_with_the_counts_of_the_summary() {
         .collect();
     let mean = tracking.iter().sum::<f64>() / tracking.len() as f64;
     assert!((mean - 70.0).abs() < 1.0, "{mean}");
+    if let Some(out) = python_check(&path, &expected, false) {
+        assert!(out.contains("ok: every channel read with the mcap package"), "{out}");
+    }
+}
+
+/// Seed 2's polishing program on the UR3: the summary's statistics, and the
+/// log with one message per tick on every signal channel, read back.
+#[test]
+fn the_polishing_program_runs_on_the_ur3_and_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("polish.mcap");
+    let prog = format!("{ROOT}/models/programs/polishing.rrl");
+    let o = forcectl(&["run", &prog, "--robot", "models/ur3", "--mcap", path.to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
+    for want in ["in the polish cell, main period 8 ms", "line  17  FTRACK", "line  19  FTRACK", "contact losses 0"] {
+        assert!(stdout.contains(want), "no '{want}' in:\n{stdout}");
+    }
+    let ticks: u64 = stdout.split(" ticks,").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
+    let expected = summary_counts(&stdout);
+    for topic in ["/force", "/pose", "/joints", "/controller"] {
+        assert_eq!(expected[topic], ticks, "{topic}");
+    }
+    let log = LogReader::open(&path).unwrap();
+    assert!(!log.is_truncated());
+    assert_eq!(reader_counts(&log), expected);
+    let events: Vec<&str> = log.events().iter().map(|e| e.msg.text.as_ref()).collect();
+    for want in ["line 17: FTRACK", "line 19: FTRACK", "approach", "impact", "tracking", "until", "program done"] {
+        assert!(events.contains(&want), "{want} not in {events:?}");
+    }
+    // The normal force the controller used (axis z, /force) on the settled
+    // part of each stroke, 1 % of the reference (the cell's own test bounds
+    // the true force; here the log must carry the same numbers): the
+    // strokes' tracking begins about 10 s into each FTRACK (at 2.5 s and
+    // 22.9 s), settled 3.3 s later.
+    for (from, to, force) in [(16.0, 22.0, 5.0), (36.5, 42.5, 10.0)] {
+        let f: Vec<f64> = log
+            .force()
+            .iter()
+            .filter(|m| m.log_time_ns as f64 * 1e-9 >= from && (m.log_time_ns as f64 * 1e-9) < to)
+            .map(|m| m.msg.conditioned[2])
+            .collect();
+        assert!(f.len() > 700, "{}", f.len());
+        let mean = f.iter().sum::<f64>() / f.len() as f64;
+        assert!((mean - force).abs() < 0.02 * force, "{mean} N against {force} N");
+    }
     if let Some(out) = python_check(&path, &expected, false) {
         assert!(out.contains("ok: every channel read with the mcap package"), "{out}");
     }

@@ -12,7 +12,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use forcectl_cli::program::cells::{deburr_run_config, deburr_spec};
+use forcectl_cli::program::cells::{
+    DEBURR_APPROACH_SPEED, POLISH_APPROACH_SPEED, PolishCell, PolishCellConfig, deburr_run_config, deburr_spec,
+    polish_run_config, polish_spec,
+};
 use forcectl_cli::program::exec::{Outcome, Pacer, SinkLogger, SystemClock, WithSignals, run as run_loop};
 use forcectl_cli::program::{
     Axis, CellSpec, Interpreter, Logger, NullLogger, PHASES, Robot, RunConfig, RunError, Task, check, parse,
@@ -20,6 +23,7 @@ use forcectl_cli::program::{
 use forcectl_log::{Channel, Event, LogMessage, LogSink, LogWriter, SinkReport};
 use forcectl_model::{Arm, load_arm};
 use forcectl_sim::scenario::deburr::{DeburrCell, DeburrConfig, wrist_sensor};
+use forcectl_sim::scenario::seed2::Ur3;
 
 use crate::RunArgs;
 use crate::error::CliError;
@@ -29,7 +33,7 @@ use crate::error::CliError;
 pub(crate) const LOG_QUEUE: usize = 4096;
 
 /// The simulated cells, by the robot model's file stem.
-const CELLS: &str = "riko106 (the deburring cell of seed 1 §4)";
+const CELLS: &str = "riko106 (the deburring cell of seed 1 §4) and ur3 (the polishing cell of seed 2 §5.3 and §6.3)";
 
 /// The robot files of `--robot`: `models/riko106` or `models/riko106.urdf`
 /// (with the `.toml` beside it), and the file stem.
@@ -79,7 +83,20 @@ pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
             let cfg = DeburrConfig { sensor: wrist_sensor(args.seed), ..DeburrConfig::default() };
             let cell = DeburrCell::new(&arm, &cfg).map_err(|e| CliError::Usage(format!("the deburring cell: {e}")))?;
             let mut spec = deburr_spec(&cell, &arm);
-            let tuning = deburr_run_config(&cell, &arm, args.approach_speed * 1e-3)?;
+            let tuning =
+                deburr_run_config(&cell, &arm, args.approach_speed.map_or(DEBURR_APPROACH_SPEED, |v| v * 1e-3))?;
+            let tuning = RunConfig { time_limit: args.time_limit, ..tuning };
+            spec.signals.extend(args.signal.iter().map(|(n, _)| *n));
+            let task = check(&program, &spec.info()).map_err(|e| CliError::Program(e.render(&file, &source)))?;
+            execute(args, &file, &task, spec, tuning, cell)
+        }
+        "ur3" => {
+            let arm: Arm<6> = load_arm(&urdf, &toml, "base_link", "tool0")?;
+            let ur3 = Ur3 { arm };
+            let cfg = PolishCellConfig { seed: args.seed, ..PolishCellConfig::default() };
+            let cell = PolishCell::new(&ur3, &cfg).map_err(|e| CliError::Usage(format!("the polishing cell: {e}")))?;
+            let mut spec = polish_spec(&cell, &ur3.arm);
+            let tuning = polish_run_config(&cell, args.approach_speed.map_or(POLISH_APPROACH_SPEED, |v| v * 1e-3));
             let tuning = RunConfig { time_limit: args.time_limit, ..tuning };
             spec.signals.extend(args.signal.iter().map(|(n, _)| *n));
             let task = check(&program, &spec.info()).map_err(|e| CliError::Program(e.render(&file, &source)))?;

@@ -1,11 +1,5 @@
-//! The simulated cells programs run in, as the interpreter sees them.
-//!
-//! - **deburr** (robot `riko106`): seed 1 §4's deburring cell
-//!   ([`forcectl_sim::scenario::deburr`]): the RIKO-like arm under the split
-//!   timing (10 ms main CPU, 1.6 ms axis CPU, 20 ms loop delay), the tool of
-//!   Fig. 8's `TCP 1` with a three-channel wrist sensor, the irregular edge
-//!   of Fig. 9. Location 1 is the start of the edge; input 0 is the switch at
-//!   its end, 140 mm further on.
+//! The deburring cell (robot `riko106`): seed 1 §4's cell
+//! ([`forcectl_sim::scenario::deburr`]) as the interpreter sees it.
 
 use forcectl_model::{Arm, IkError};
 use forcectl_sim::design::DesignError;
@@ -15,7 +9,7 @@ use forcectl_sim::scenario::deburr::{
 use forcectl_sim::scenario::stiffness::XI;
 use nalgebra::{Isometry3, SVector, Vector3};
 
-use super::interp::{CellSpec, Robot, RunConfig};
+use crate::program::interp::{CellSpec, Robot, RunConfig};
 
 impl Robot<WRIST_CHANNELS> for DeburrCell {
     fn period_ns(&self) -> u64 {
@@ -42,6 +36,10 @@ impl Robot<WRIST_CHANNELS> for DeburrCell {
         *self.robot.setpoint()
     }
 }
+
+/// The approach speed of the deburring cell, m/s: Fig. 8's 10 mm/s along
+/// the edge.
+pub const DEBURR_APPROACH_SPEED: f64 = 0.010;
 
 /// Force limit of the deburring cell, N (about twice Fig. 8's 70 N).
 pub const DEBURR_MAX_FORCE: f64 = 150.0;
@@ -124,11 +122,11 @@ pub struct DeburrRun {
     /// One row of [`DEBURR_COLUMNS`] per main tick.
     pub trace: forcectl_sim::trace::Trace,
     /// How each FTRACK went.
-    pub tracks: Vec<super::TrackReport>,
+    pub tracks: Vec<crate::program::TrackReport>,
     /// When each step ran.
-    pub steps: Vec<super::StepReport>,
+    pub steps: Vec<crate::program::StepReport>,
     /// The run's end: `Ok` or the run-time error.
-    pub result: Result<(), super::RunError>,
+    pub result: Result<(), crate::program::RunError>,
 }
 
 /// Fig. 9's numbers of a deburring run ([`DeburrRun::fig9`]).
@@ -190,7 +188,7 @@ impl DeburrRun {
 pub enum DeburrRunError {
     /// The program is malformed.
     #[error("{0}")]
-    Program(#[from] super::ProgramError),
+    Program(#[from] crate::program::ProgramError),
     /// The cell could not be built.
     #[error("{0}")]
     Cell(#[from] forcectl_sim::scenario::deburr::CellError),
@@ -204,9 +202,9 @@ pub enum DeburrRunError {
 
 /// The last force sample logged.
 #[derive(Default)]
-struct LastForce([f64; 6]);
+pub(super) struct LastForce(pub(super) [f64; 6]);
 
-impl super::Logger for LastForce {
+impl crate::program::Logger for LastForce {
     fn log(&mut self, _: u64, msg: forcectl_log::LogMessage) {
         if let forcectl_log::LogMessage::Force(f) = msg
             && f.conditioned.len() == 6
@@ -223,13 +221,13 @@ pub fn run_deburr(
     source: &str,
     cfg: &forcectl_sim::scenario::deburr::DeburrConfig,
 ) -> Result<DeburrRun, DeburrRunError> {
-    use super::exec::step;
+    use crate::program::exec::step;
     let arm = forcectl_sim::scenario::deburr::riko_arm().map_err(forcectl_sim::scenario::deburr::CellError::from)?;
     let mut cell = DeburrCell::new(&arm, cfg)?;
     let spec = deburr_spec(&cell, &arm);
     let tuning = deburr_run_config(&cell, &arm, 0.01)?;
-    let task = super::check(&super::parse(source)?, &spec.info())?;
-    let mut interp = super::Interpreter::new(&task, spec, tuning, cell.period_ns())?;
+    let task = crate::program::check(&crate::program::parse(source)?, &spec.info())?;
+    let mut interp = crate::program::Interpreter::new(&task, spec, tuning, cell.period_ns())?;
     let mut trace = forcectl_sim::trace::Trace::new(&DEBURR_COLUMNS);
     let mut log = LastForce::default();
     let limit = (task.tracks().count() as f64 * tuning.time_limit + 600.0) / 0.01;
@@ -244,9 +242,9 @@ pub fn run_deburr(
         ticks += 1.0;
         match status {
             Err(e) => break Err(e),
-            Ok(super::Status::Done) => break Ok(()),
-            Ok(super::Status::Running) if ticks > limit => break Ok(()),
-            Ok(super::Status::Running) => {}
+            Ok(crate::program::Status::Done) => break Ok(()),
+            Ok(crate::program::Status::Running) if ticks > limit => break Ok(()),
+            Ok(crate::program::Status::Running) => {}
         }
     };
     Ok(DeburrRun { trace, tracks: interp.tracks().to_vec(), steps: interp.steps().to_vec(), result })
