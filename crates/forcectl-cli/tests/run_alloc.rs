@@ -51,3 +51,45 @@ fn the_loop_body_allocates_nothing() {
     assert_eq!(robot, 0);
     sink.finish().unwrap();
 }
+
+/// The same for the polishing program on the UR3 cell (six channels, the
+/// elastic arm and its contact).
+#[test]
+fn the_polishing_loop_body_allocates_nothing() {
+    use forcectl_cli::program::cells::{
+        POLISH_APPROACH_SPEED, PolishCell, PolishCellConfig, polish_run_config, polish_spec,
+    };
+    use forcectl_sim::scenario::seed2::Ur3;
+    let src =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/programs/polishing.rrl")).unwrap();
+    let ur3 = Ur3::load().unwrap();
+    let mut cell = PolishCell::new(&ur3, &PolishCellConfig::default()).unwrap();
+    let spec = polish_spec(&cell, &ur3.arm);
+    let cfg = polish_run_config(&cell, POLISH_APPROACH_SPEED);
+    let task = check(&parse(&src).unwrap(), &spec.info()).unwrap();
+    let mut interp = Interpreter::new(&task, spec, cfg, cell.period_ns()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let sink = LogSink::spawn(LogWriter::create(dir.path().join("run.mcap")).unwrap(), 4096).unwrap();
+    let mut log = SinkLogger::new(&sink);
+    let (mut controller, mut robot, mut ticks) = (0, 0, 0);
+    loop {
+        let (a, s) = allocations_during(|| cell.snapshot());
+        robot += a;
+        let (a, status) = allocations_during(|| interp.tick(&s, &cell, &mut log as &mut dyn Logger).unwrap());
+        controller += a;
+        let flange = interp.flange_command();
+        let (a, r) = allocations_during(|| cell.command(&flange));
+        r.unwrap();
+        robot += a;
+        ticks += 1;
+        if status == Status::Done {
+            break;
+        }
+    }
+    println!("{ticks} ticks: {controller} allocations in the controller, {robot} in the simulated robot");
+    // Two FTRACKs of 20 s at 8 ms, and the motions between.
+    assert!(ticks > 5000, "{ticks}");
+    assert_eq!(controller, 0);
+    assert_eq!(robot, 0);
+    sink.finish().unwrap();
+}

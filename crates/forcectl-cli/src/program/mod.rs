@@ -54,7 +54,8 @@
 //!
 //! 1. **approach**: the tool moves along the normal, in the pressing
 //!    direction, at the approach speed (`forcectl run --approach-speed`,
-//!    at most MAXSP); the other axes hold;
+//!    by default the cell's: 10 mm/s deburring, 3 mm/s polishing; at most
+//!    MAXSP); the other axes hold;
 //! 2. **impact**: from the first sample with the normal force above the
 //!    cell's contact threshold (seed 2 §5.3 uses 1 N; the deburring cell's
 //!    noisier wrist sensor 5 N), the force law runs on every force axis at
@@ -70,7 +71,9 @@
 //! once per main tick); the position axes stop there, and the next motion
 //! (DEPART, APPRO, HOME) starts from the commanded pose with force control off.
 //! The force law is seed 1's incremental PI (eq. 9) behind the adaptive gain of
-//! §2.3 (`K_f = K_0/K̂_se` per axis, `K_0` from the cell's root-locus design),
+//! §2.3 (`K_f = K_0/K̂_se` per axis, `K_0` from the cell's design: the root
+//! locus of seed 1 §2.1 for the deburring cell, seed 2 Table 6's `K_pf` for
+//! the polishing cell, see [`cells`]),
 //! armed by CALIBRATE FS; the guard bounds the commanded speed of every force
 //! axis by MAXSP and stops the motion on a force above the cell's limit.
 //!

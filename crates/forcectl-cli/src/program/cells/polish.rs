@@ -1,34 +1,5 @@
 //! The polishing cell (robot `ur3`): seed 2 §5.3 and §6.3's polishing set-up
 //! ([`forcectl_sim::scenario::seed2::polishing`]) as the interpreter sees it.
-//!
-//! # The cell
-//!
-//! - **Robot**: the UR3 of `models/ur3.*` with its elastic joints, built by
-//!   [`Ur3::cell`] as for the velocity loop of every seed-2 experiment with
-//!   force control ([`Loop::Velocity`]): the Jacobian-transpose position
-//!   loop on the link encoders every 8 ms, `τ = Jᵀ (K_px e − K_dx ẋ)`
-//!   (seed 2 eq. 37; 1000 N/m, 40 N s/m). The interpreter's TCP pose of
-//!   each main tick is that loop's target. Its increment per tick is the
-//!   velocity command of seed 2 Fig. 1c integrated into the target, which
-//!   is what `speedl` does ([`Speedl`](forcectl_sim::scenario::task::Speedl),
-//!   seed 2 eq. 25) less its lead `L ẋ_d` (`L = K_dx/K_px` = 40 ms). The lead
-//!   is a velocity feed-forward. It would turn every step of the commanded
-//!   velocity into a jump of the target: 0.4 mm when an approach at 10 mm/s
-//!   meets the plate and the law takes over.
-//! - **Tool and sensor**: the ball of radius [`RADIUS`] with the polishing
-//!   pad ([`Pad::POLISHING`]) 0.10 m below the flange (`models/ur3.toml`'s
-//!   `[tool]`, the chain's TCP), the HEX-EB165 at the TCP with its six
-//!   channels in the TCP frame ([`sensor_config`]: 500 Hz, 0.1 N noise,
-//!   0.1 N resolution). The tool points down, so the plate's push on the
-//!   tool reads on channel 3 as `−F_z`: polishing.rrl's `FSEL 0 0 -3 0 0 0`.
-//! - **Plate**: [`PolishProtocol::full`]'s aluminium plate, 1 mm lower than
-//!   taught at the stroke's start and falling by 5 mm per metre along +y.
-//! - **Locations**: home 50 mm above location 1 ([`POLISH_HOME_HEIGHT`]);
-//!   location 1 is the TCP on the taught plate at the stroke's start
-//!   (x = −0.30 m, y = 0, z = 0.10 m, tool down: the tool frame is the
-//!   base turned by π about x, so the tool's +y is the base's −y and
-//!   polishing.rrl's first stroke climbs the plate's slope, the second
-//!   descends it). No digital inputs.
 
 use forcectl::DEFAULT_CONTACT_THRESHOLD;
 use forcectl_model::{Arm, IkError, pose_error};
@@ -77,7 +48,34 @@ impl Default for PolishCellConfig {
     }
 }
 
-/// The UR3 polishing cell (see the [module docs](self)).
+/// The UR3 polishing cell of seed 2 §5.3 and §6.3.
+///
+/// - **Robot**: the UR3 of `models/ur3.*` with its elastic joints, built by
+///   [`Ur3::cell`] as for the velocity loop of every seed-2 experiment with
+///   force control ([`Loop::Velocity`]): the Jacobian-transpose position
+///   loop on the link encoders every 8 ms, `τ = Jᵀ (K_px e − K_dx ẋ)`
+///   (seed 2 eq. 37; 1000 N/m, 40 N s/m). The interpreter's TCP pose of
+///   each main tick is that loop's target. Its increment per tick is the
+///   velocity command of seed 2 Fig. 1c integrated into the target, which
+///   is what `speedl` does ([`Speedl`](forcectl_sim::scenario::task::Speedl),
+///   seed 2 eq. 25) less its lead `L ẋ_d` (`L = K_dx/K_px` = 40 ms). The lead
+///   is a velocity feed-forward. It would turn every step of the commanded
+///   velocity into a jump of the target: 0.4 mm when an approach at 10 mm/s
+///   meets the plate and the law takes over.
+/// - **Tool and sensor**: the ball of radius [`RADIUS`] with the polishing
+///   pad ([`Pad::POLISHING`](forcectl_sim::env::geometry::Pad::POLISHING)) 0.10 m below the flange (`models/ur3.toml`'s
+///   `[tool]`, the chain's TCP), the HEX-EB165 at the TCP with its six
+///   channels in the TCP frame ([`sensor_config`]: 500 Hz, 0.1 N noise,
+///   0.1 N resolution). The tool points down, so the plate's push on the
+///   tool reads on channel 3 as `−F_z`: polishing.rrl's `FSEL 0 0 -3 0 0 0`.
+/// - **Plate**: [`PolishProtocol::full`]'s aluminium plate, 1 mm lower than
+///   taught at the stroke's start and falling by 5 mm per metre along +y.
+/// - **Locations**: home 50 mm above location 1 ([`POLISH_HOME_HEIGHT`]);
+///   location 1 is the TCP on the taught plate at the stroke's start
+///   (x = −0.30 m, y = 0, z = 0.10 m, tool down: the tool frame is the
+///   base turned by π about x, so the tool's +y is the base's −y and
+///   polishing.rrl's first stroke climbs the plate's slope, the second
+///   descends it). No digital inputs.
 #[derive(Debug)]
 pub struct PolishCell {
     cell: Workcell<SurfaceContact, 6>,
@@ -164,9 +162,8 @@ impl Robot<POLISH_CHANNELS> for PolishCell {
         }
     }
 
-    /// `flange · tool` as the position loop's target (see the [module
-    /// docs](self)). A non-finite pose or one at a singular Jacobian is
-    /// refused.
+    /// `flange · tool` as the position loop's target (see [`PolishCell`]).
+    /// A non-finite pose or one at a singular Jacobian is refused.
     fn command(&mut self, flange: &Isometry3<f64>) -> Result<(), IkError> {
         let target = flange * self.tool;
         let measured = self.tcp_pose();
