@@ -19,6 +19,7 @@ use forcectl_model::pose_error;
 use forcectl_sim::env::geometry::{Environment, Material, Pad, SurfaceContact, SurfaceContactConfig, Workpiece};
 use forcectl_sim::plant::{ElasticArm, ElasticArmConfig, JointPlant, JointPlantConfig, PositionLoop, TfPlant};
 use forcectl_sim::robot::{Command, InnerLoop, InnerLoopConfig, Mapping, Mode, Workcell, ur3};
+use forcectl_sim::scenario::stiffness::XI;
 use forcectl_sim::scenario::{LoopDesign, NOMINAL_STIFFNESS, Seed1Plant, StepScenario, run_step};
 use forcectl_sim::sensor::{ForceSensor, ForceSensorConfig};
 use nalgebra::{Point3, SVector, Vector1, Vector3, Vector6};
@@ -59,14 +60,15 @@ fn seed1(c: &mut Criterion<ThreadCpuTime>) {
 }
 
 /// Seed 1's force step on the joint model under the split timing: 10 s of
-/// the incremental PI (eq. 9) at the ζ = 0.5 design gain, the axis CPU's
+/// the incremental PI (eq. 9, ξ = [`XI`] as in the Fig. 5 experiments; the
+/// printed 0.997 has not settled within 10 s) at the ζ = 0.5 design gain, the axis CPU's
 /// interpolation and position loop, the unilateral contact and the
 /// anti-alias filter at the 100 µs plant step (100 000 plant steps, 6 250
 /// axis ticks, 1 000 main ticks), trace and metrics included.
 fn joint_split(c: &mut Criterion<ThreadCpuTime>) {
     let plant = Seed1Plant::Joint.step_plant();
-    let design = LoopDesign::new(&plant, NOMINAL_STIFFNESS, 0.997, 0.5).unwrap();
-    let sc = StepScenario { plant, gain: design.gain, duration_ns: 10_000_000_000, ..StepScenario::seed1() };
+    let design = LoopDesign::new(&plant, NOMINAL_STIFFNESS, XI, 0.5).unwrap();
+    let sc = StepScenario { plant, gain: design.gain, xi: XI, duration_ns: 10_000_000_000, ..StepScenario::seed1() };
     let check = run_step(&sc).unwrap();
     assert_eq!(check.contact_losses, 0);
     assert!((check.metrics.steady_state_error / sc.force_ref).abs() < 0.02, "{:?}", check.metrics);
