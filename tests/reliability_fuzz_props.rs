@@ -6,7 +6,8 @@
 //! the fuzz targets feed it with libFuzzer's coverage-guided inputs, these
 //! tests with proptest's random bytes (shrunk to a minimal failing input on
 //! failure). A failure of either is a failure of the same claim; the claims
-//! are listed in `fuzz/src/main_tick.rs` and `fuzz/src/phase.rs`, and
+//! are listed in `fuzz/src/main_tick.rs`, `fuzz/src/phase.rs` and
+//! `fuzz/src/rrl.rs`, and
 //! RELIABILITY.md says what was run and found.
 //!
 //! Inputs that once failed are kept in `fuzz/regressions/<target>/` and
@@ -42,6 +43,14 @@ proptest! {
     fn phase_claims_hold_for_arbitrary_inputs(data in vec(any::<u8>(), 0..MAX_INPUT)) {
         harness::phase::run(&data);
     }
+
+    /// The RRL parser and checker: no panic, errors that point into the
+    /// text, parsed values in their documented ranges, case-blind
+    /// keywords, checked tasks that obey the cell's rules.
+    #[test]
+    fn rrl_claims_hold_for_arbitrary_text(data in vec(any::<u8>(), 0..512)) {
+        harness::rrl::run(&data);
+    }
 }
 
 /// Every input of `fuzz/regressions/<target>/` through its target.
@@ -60,7 +69,9 @@ fn replay(target: &str, run: fn(&[u8])) -> usize {
 
 #[test]
 fn fuzz_regression_inputs_still_pass() {
-    let n = replay("main_tick", harness::main_tick::run) + replay("phase", harness::phase::run);
+    let n = replay("main_tick", harness::main_tick::run)
+        + replay("phase", harness::phase::run)
+        + replay("rrl", harness::rrl::run);
     assert!(n > 0, "no regression inputs found under fuzz/regressions");
 }
 

@@ -11,10 +11,12 @@
 //!
 //! - [`main_tick`]: conditioning → law → adaptation → guard → timing, the
 //!   whole main tick with the main → axis exchange;
-//! - [`phase`]: the task phase machine.
+//! - [`phase`]: the task phase machine;
+//! - [`rrl`]: the RRL parser and checker of `forcectl run`.
 //!
 //! [`decode`] holds the value distributions both share.
 
 pub mod decode;
 pub mod main_tick;
 pub mod phase;
+pub mod rrl;
