@@ -35,28 +35,116 @@
 
 use std::fmt::Write as _;
 
-use forcectl_cli::program::{Action, CellInfo, Command, Goal, Program, ProgramError, Target, Task, Until, check, parse};
+use forcectl_cli::program::{
+    Action, CellInfo, Command, Goal, Program, ProgramError, Target, Task, Until, check, parse,
+};
 
 /// What byte-picked programs are made of.
 pub const TOKENS: [&str; 96] = [
     // Commands, in the cases a program might use.
-    "MAXSP", "SPEED", "TCP", "APPRO", "DEPART", "CALIBRATE", "FSEL", "FTRACK", "HOME", "maxsp", "ftrack", "Fsel",
-    "MAXSPEED", "FTRAK", "HOM",
+    "MAXSP",
+    "SPEED",
+    "TCP",
+    "APPRO",
+    "DEPART",
+    "CALIBRATE",
+    "FSEL",
+    "FTRACK",
+    "HOME",
+    "maxsp",
+    "ftrack",
+    "Fsel",
+    "MAXSPEED",
+    "FTRAK",
+    "HOM",
     // Keywords.
-    "=", "TO", "FOR", "FS", "UNTIL", "SIG", "TIME", "to", "until", "fs",
+    "=",
+    "TO",
+    "FOR",
+    "FS",
+    "UNTIL",
+    "SIG",
+    "TIME",
+    "to",
+    "until",
+    "fs",
     // Numbers: zero, signs, decimals, exponents, the range boundaries
     // (tool 8/9, location 99/100, input 15/16, FSEL 6/7, SPEED 100/101),
     // non-integers where integers belong, overflow, words Rust would parse.
-    "0", "1", "2", "3", "-1", "-3", "6", "-6", "7", "8", "9", "10", "-10", "15", "16", "70", "70.0", ".5", "-.5",
-    "1e3", "1E-3", "99", "100", "101", "255", "256", "65536", "1.5", "-0", "0.0", "1e308", "1e309", "-1e309",
-    "inf", "NaN", "1_0", "0x10", "+5", "5.", "1e", "--1", "12.5.1",
+    "0",
+    "1",
+    "2",
+    "3",
+    "-1",
+    "-3",
+    "6",
+    "-6",
+    "7",
+    "8",
+    "9",
+    "10",
+    "-10",
+    "15",
+    "16",
+    "70",
+    "70.0",
+    ".5",
+    "-.5",
+    "1e3",
+    "1E-3",
+    "99",
+    "100",
+    "101",
+    "255",
+    "256",
+    "65536",
+    "1.5",
+    "-0",
+    "0.0",
+    "1e308",
+    "1e309",
+    "-1e309",
+    "inf",
+    "NaN",
+    "1_0",
+    "0x10",
+    "+5",
+    "5.",
+    "1e",
+    "--1",
+    "12.5.1",
     // Separators and layout.
-    " ", " ", " ", " ", "\t", "\n", "\n", "\n", "\r\n", ",", ";",
+    " ",
+    " ",
+    " ",
+    " ",
+    "\t",
+    "\n",
+    "\n",
+    "\n",
+    "\r\n",
+    ",",
+    ";",
     // Comments and line numbers.
-    "*", "* a comment", "*FTRACK 0 0 0 0 0 0", "13 ", "0013 ",
+    "*",
+    "* a comment",
+    "*FTRACK 0 0 0 0 0 0",
+    "13 ",
+    "0013 ",
     // Anything else.
-    "x", "ü", "→", "\u{0}", "APPRO TO 1", "FSEL 0 3 0 0 0 0", "FTRACK 0 70 0 0 0 0 UNTIL TIME 1", "MAXSP = 100 40",
-    "CALIBRATE FS", "DEPART FOR 0 -10 0", "TCP 1 = 0 0 350 0 0 0", "UNTIL SIG 0", "SPEED = 50",
+    "x",
+    "ü",
+    "→",
+    "\u{0}",
+    "APPRO TO 1",
+    "FSEL 0 3 0 0 0 0",
+    "FTRACK 0 70 0 0 0 0 UNTIL TIME 1",
+    "MAXSP = 100 40",
+    "CALIBRATE FS",
+    "DEPART FOR 0 -10 0",
+    "TCP 1 = 0 0 350 0 0 0",
+    "UNTIL SIG 0",
+    "SPEED = 50",
 ];
 
 /// Statement templates: `#` is a value, `%` an FSEL entry.
@@ -77,7 +165,8 @@ const TEMPLATES: [&str; 12] = [
 
 /// Values of statement-built programs: mostly small and plausible, so that
 /// checked tasks come out often; the range boundaries now and then.
-const VALUES: [&str; 16] = ["0", "0", "0", "0", "1", "-1", "3", "-3", "5", "10", "-10", "70", "0.5", "15", "100", "250"];
+const VALUES: [&str; 16] =
+    ["0", "0", "0", "0", "1", "-1", "3", "-3", "5", "10", "-10", "70", "0.5", "15", "100", "250"];
 
 /// FSEL entries: mostly position control, then each channel with both signs.
 const ENTRIES: [&str; 16] = ["0", "0", "0", "0", "0", "0", "1", "-1", "2", "-2", "3", "-3", "4", "5", "-6", "7"];
@@ -107,7 +196,11 @@ pub fn source(data: &[u8]) -> String {
                         }
                     };
                     let v = bytes.next().unwrap_or(0);
-                    s.push_str(if v > 240 { TOKENS[usize::from(v) % TOKENS.len()] } else { pool[usize::from(v) % pool.len()] });
+                    s.push_str(if v > 240 {
+                        TOKENS[usize::from(v) % TOKENS.len()]
+                    } else {
+                        pool[usize::from(v) % pool.len()]
+                    });
                 }
                 s.push('\n');
             }
@@ -264,7 +357,10 @@ fn obeys(task: &Task, p: &Program, cell: &CellInfo) {
         match step.action {
             Action::Move { target, speed } => {
                 let ((v, w), k) = in_force(step.line);
-                assert!(close(speed.translational, k * v) && close(speed.rotational, k * w), "{step:?}: not SPEED × MAXSP");
+                assert!(
+                    close(speed.translational, k * v) && close(speed.rotational, k * w),
+                    "{step:?}: not SPEED × MAXSP"
+                );
                 if let Target::Location { location, .. } = target {
                     assert!(cell.locations.contains(&location), "{step:?}: location {location} not taught");
                 }

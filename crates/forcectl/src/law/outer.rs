@@ -167,18 +167,21 @@ impl<T: Scalar, const N: usize> Coefficients<T, N> {
     /// clamped to `±big` first, which gives a finite sum of the right sign.
     #[inline(always)]
     fn terms(&self, i: usize, e: T, de: T, v: T, fd: T) -> T {
-        let (p, d, vf, ff) = (self.kp[i] * e, self.kd_t[i] * de, self.kv[i] * v, self.kff[i] * fd);
-        let s = p + d - vf + ff;
-        if s.finite() { s } else { self.terms_clamped(i, e, de, v, fd) }
+        let k = [self.kp[i], self.kd_t[i], self.kv[i], self.kff[i]];
+        let s = k[0] * e + k[1] * de - k[2] * v + k[3] * fd;
+        if s.finite() { s } else { terms_clamped(k, e, de, v, fd) }
     }
+}
 
-    #[cold]
-    #[inline(never)]
-    fn terms_clamped(&self, i: usize, e: T, de: T, v: T, fd: T) -> T {
-        let b = big();
-        let d = self.kd_t[i] * clamp_abs(de, b);
-        clamp_abs(self.kp[i] * e, b) + clamp_abs(d, b) - clamp_abs(self.kv[i] * v, b) + clamp_abs(self.kff[i] * fd, b)
-    }
+/// [`Coefficients::terms`] with every product clamped to `±big`, given the
+/// axis's coefficients `[K_p, K_d/T, K_v, K_ff]` (by value: out of line,
+/// an axis index would need a bounds check, hence a panic path, here).
+#[cold]
+#[inline(never)]
+fn terms_clamped<T: Scalar>(k: [T; 4], e: T, de: T, v: T, fd: T) -> T {
+    let b = big();
+    let d = k[1] * clamp_abs(de, b);
+    clamp_abs(k[0] * e, b) + clamp_abs(d, b) - clamp_abs(k[2] * v, b) + clamp_abs(k[3] * fd, b)
 }
 
 /// Conditional integration: the integral term after a step whose output `u`

@@ -60,8 +60,10 @@ impl<T: Scalar, const N: usize, const CAP: usize> DelayLine<T, N, CAP> {
         }
         // 1 <= delay <= CAP and head < CAP, so the index is in 0..CAP. With
         // delay == CAP it is the slot about to be overwritten: read first.
+        // Both indices are reduced modulo CAP so that the compiler sees them
+        // in range (no bounds check, hence no panic path, on the tick).
         let out = self.buf[(self.head + CAP - self.delay) % CAP];
-        self.buf[self.head] = *u;
+        self.buf[self.head % CAP] = *u;
         self.head = (self.head + 1) % CAP;
         out
     }
