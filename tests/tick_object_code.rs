@@ -116,8 +116,9 @@ fn the_cortex_m4f_ticks_have_no_path_to_a_panic() {
             assert!(panics.is_empty(), "{tick} can reach a panic through {panics:?}");
             let bytes: u64 = r.local.values().sum();
             println!(
-                "{tick}: {bytes} bytes of Thumb-2 code in {} functions; calls outside the crate: {:?}",
+                "{tick}: {bytes} bytes of Thumb-2 code in {} functions {:?}; calls outside the crate: {:?}",
                 r.local.len(),
+                r.local,
                 r.external
             );
             found.insert(*tick, bytes);
