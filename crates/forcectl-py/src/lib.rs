@@ -10,6 +10,7 @@
 //! the workspace, so `cargo test` needs no Python.
 
 mod adapt;
+mod arm;
 mod axes;
 mod conv;
 mod errors;
@@ -17,7 +18,9 @@ mod filters;
 mod laws;
 mod log;
 mod model;
+mod seed2;
 mod sim;
+mod stiffness;
 mod sweep;
 
 use pyo3::prelude::*;
@@ -43,6 +46,11 @@ fn _forcectl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::step_metrics_of, m)?)?;
     m.add_function(wrap_pyfunction!(sim::contact_losses_of, m)?)?;
     m.add_function(wrap_pyfunction!(sim::joint_loop_plant, m)?)?;
+    m.add_function(wrap_pyfunction!(stiffness::stiffness_change, m)?)?;
+    m.add_class::<arm::PyElasticArm>()?;
+    m.add_function(wrap_pyfunction!(seed2::seed2_inner, m)?)?;
+    m.add_function(wrap_pyfunction!(seed2::seed2_outer, m)?)?;
+    m.add_function(wrap_pyfunction!(seed2::seed2_polishing, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_step, m)?)?;
     m.add_function(wrap_pyfunction!(model::load_joint_params, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -1,7 +1,8 @@
 """forcectl: force control for robots that only take position or velocity commands.
 
 The Python face of the Rust crates: the core's blocks (force laws, filters,
-stiffness estimation and adaptive gain), the simulator's plants, scenarios,
+stiffness estimation and adaptive gain), the simulator's plants (seed 2's elastic-joint UR3 among them), scenarios
+(seed 1's fixed against adaptive gain, seed 2's experiments in :mod:`forcectl.seed2`),
 design tools and metrics, batched parameter sweeps, and the MCAP run logs.
 Every computation is the Rust one; this package converts data and draws.
 
@@ -9,11 +10,12 @@ Units: forces in N, positions in rad (a joint) or m, times in s, gains in
 the units of the law's output per newton (rad/N for seed 1's joint).
 """
 
-from . import interop, log, plot, sim
+from . import interop, log, plot, seed2, sim
 from ._forcectl import (
     AdaptiveGain,
     ConfigError,
     DesignError,
+    ElasticArm,
     ForcectlError,
     ForceLoop,
     IncrementalPi,
@@ -33,16 +35,18 @@ from ._forcectl import (
     load_joint_params,
     seed1_joint_params,
 )
-from ._frame import Frame
+from ._frame import Frame, Runs
 from .interop import closed_loop, open_loop, to_transfer_function
 from .log import Log, read_log
-from .sim import StepResponse, step_metrics, step_response
+from .sim import AdaptiveRun, StepResponse, StiffnessChange, step_metrics, step_response, stiffness_change
 from .sweep import SweepResult, sweep
 
 __all__ = [
     "AdaptiveGain",
+    "AdaptiveRun",
     "ConfigError",
     "DesignError",
+    "ElasticArm",
     "ForceLoop",
     "ForcectlError",
     "Frame",
@@ -54,9 +58,11 @@ __all__ = [
     "LowPass",
     "ModelError",
     "OuterLaw",
+    "Runs",
     "SplitJoint",
     "StateVariableFilter",
     "StepResponse",
+    "StiffnessChange",
     "StiffnessEstimator",
     "SweepResult",
     "TfPlant",
@@ -71,9 +77,11 @@ __all__ = [
     "plot",
     "read_log",
     "seed1_joint_params",
+    "seed2",
     "sim",
     "step_metrics",
     "step_response",
+    "stiffness_change",
     "sweep",
     "to_transfer_function",
 ]

@@ -23,6 +23,7 @@ __all__ = [
     "AdaptiveGain",
     "ConfigError",
     "DesignError",
+    "ElasticArm",
     "ForceLoop",
     "ForcectlError",
     "IncrementalPi",
@@ -42,8 +43,12 @@ __all__ = [
     "load_joint_params",
     "read_log",
     "seed1_joint_params",
+    "seed2_inner",
+    "seed2_outer",
+    "seed2_polishing",
     "step_metrics_of",
     "step_response",
+    "stiffness_change",
     "sweep_step",
 ]
 
@@ -634,6 +639,166 @@ def step_metrics_of(
 ) -> Dict[str, float]: ...
 def contact_losses(flags: npt.ArrayLike) -> int:
     """In-contact → out-of-contact transitions after the first contact."""
+
+def stiffness_change(
+    factor: float, *, plant: str = "printed", test_step: bool = False, nominal: bool = False, xi: Optional[float] = None
+) -> Dict[str, Any]:
+    """Seed 1 Fig. 5–6's runs: per run ``columns``, ``loss_times``, ``max_force``,
+    ``metrics``; and ``design``, ``protocol`` (use :func:`forcectl.stiffness_change`)."""
+
+@final
+class ElasticArm:
+    """Seed 2's six-joint elastic arm (eq. 1–2): link side ``q`` and motor
+    side ``θ`` coupled by the joint springs, constant diagonal link inertia
+    ``diag M(q)`` at the construction pose, no gravity (the robot
+    controller compensates it), integrated exactly (ZOH) at the fine step.
+
+    Parameters
+    ----------
+    urdf, params : path, optional
+        The URDF and the parameter file (TOML; default: ``models/ur3.urdf`` and
+        ``models/ur3.toml`` of the source tree).
+    base, tip : str
+        The chain's first and last link.
+    q : array_like of 6 floats, optional
+        The pose, rad, at which ``M`` is evaluated and the arm starts at rest
+        (default: near the middle of seed 2's polishing stroke).
+    step : float
+        The fine step, s (default 50 µs).
+    surface_z : float, optional
+        A level plate under the tool at this height, m (base frame): the ball
+        tool of radius ``tool_radius`` (m) touches it with the contact model of
+        ``material`` (``'polymer'``, ``'aluminium'``); ``None``: no contact.
+
+    Raises
+    ------
+    ModelError
+        A model file could not be loaded.
+    ConfigError
+        A value is refused (a vector of other than 6 values, a step of 0).
+    """
+
+    def __new__(
+        cls,
+        urdf: Optional[_PathLike] = None,
+        params: Optional[_PathLike] = None,
+        *,
+        base: str = "base_link",
+        tip: str = "tool0",
+        q: Optional[npt.ArrayLike] = None,
+        step: float = 5e-5,
+        surface_z: Optional[float] = None,
+        material: str = "polymer",
+        tool_radius: float = 0.005,
+    ) -> "ElasticArm": ...
+    def rest_at(self, q: npt.ArrayLike) -> None:
+        """At rest at ``q`` (rad) with unloaded springs (``θ = q``) and the clock at 0."""
+    def set_state(
+        self,
+        q: npt.ArrayLike,
+        theta: npt.ArrayLike,
+        qdot: Optional[npt.ArrayLike] = None,
+        thetadot: Optional[npt.ArrayLike] = None,
+    ) -> None:
+        """Sets link and motor positions (rad) and velocities (rad/s; default 0)."""
+    def step(
+        self,
+        tau: Optional[npt.ArrayLike] = None,
+        *,
+        tau_ext: Optional[npt.ArrayLike] = None,
+        wrench: Optional[npt.ArrayLike] = None,
+        steps: int = 1,
+    ) -> None:
+        """``steps`` fine steps with the motor torques ``tau`` (N m, joint side),
+        the external joint torques ``tau_ext`` (N m) and the wrench ``wrench``
+        on the tool (``[f; m]``, N and N m at the TCP, base frame; mapped by
+        ``J(q)ᵀ`` every step) held, plus the plate's contact wrench."""
+    @property
+    def link_position(self) -> _FloatArray:
+        """``q`` (link encoders), rad."""
+    @property
+    def motor_position(self) -> _FloatArray:
+        """``θ`` (motor encoders, referred to the joint), rad."""
+    @property
+    def link_velocity(self) -> _FloatArray:
+        """``q̇``, rad/s."""
+    @property
+    def motor_velocity(self) -> _FloatArray:
+        """``θ̇``, rad/s."""
+    @property
+    def spring_torque(self) -> _FloatArray:
+        """``K (θ − q)``, N m."""
+    @property
+    def contact_wrench(self) -> _FloatArray:
+        """The plate's wrench on the tool at the present state, ``[f; m]`` (N, N m; base frame)."""
+    @property
+    def tcp_pose(self) -> _FloatArray:
+        """The TCP pose as a 4×4 homogeneous matrix (m)."""
+    @property
+    def tcp_twist(self) -> _FloatArray:
+        """``J(q) q̇``: m/s, then rad/s (base frame)."""
+    @property
+    def jacobian(self) -> _FloatArray:
+        """The geometric Jacobian at ``q``, 6×6."""
+    @property
+    def energy(self) -> float:
+        """Kinetic plus spring energy, J."""
+    @property
+    def time(self) -> float:
+        """Simulated time since the last ``rest_at``, s."""
+    @property
+    def step_size(self) -> float:
+        """The fine step, s."""
+    @property
+    def stiffness(self) -> _FloatArray:
+        """``K``, N m/rad."""
+    @property
+    def damping(self) -> _FloatArray:
+        """``D``, N m s/rad."""
+    @property
+    def link_inertia(self) -> _FloatArray:
+        """``M``, kg m²."""
+    @property
+    def motor_inertia(self) -> _FloatArray:
+        """``B``, kg m²."""
+    @property
+    def link_friction(self) -> _FloatArray:
+        """``F_q``, N m s/rad."""
+    @property
+    def motor_friction(self) -> _FloatArray:
+        """``F_θ``, N m s/rad."""
+
+def seed2_inner(
+    *,
+    protocol: str = "quick",
+    stroke: Optional[Tuple[float, float, float]] = None,
+    plate_height: float = 0.0,
+    kp_position: Optional[float] = None,
+    kp_velocity: Optional[float] = None,
+    force_ref: Optional[float] = None,
+    segments: Optional[int] = None,
+) -> List[Dict[str, Any]]:
+    """Seed 2 §6.1's runs (use :func:`forcectl.seed2.inner_loops`)."""
+
+def seed2_outer(
+    *,
+    protocol: str = "quick",
+    stroke: Optional[Tuple[float, float, float]] = None,
+    material: str = "polymer",
+    force_ref: Optional[float] = None,
+) -> List[Dict[str, Any]]:
+    """Seed 2 §6.2's runs (use :func:`forcectl.seed2.outer_laws`)."""
+
+def seed2_polishing(
+    *,
+    protocol: str = "quick",
+    stroke: Optional[Tuple[float, float, float]] = None,
+    forces: Optional[Tuple[float, float]] = None,
+    uncontrolled_force: Optional[float] = None,
+    height: Optional[float] = None,
+    slope: Optional[float] = None,
+) -> List[Dict[str, Any]]:
+    """Seed 2 §6.3's runs (use :func:`forcectl.seed2.polishing`)."""
 
 def sweep_step(
     plant: Union[TfPlant, SplitJoint, None] = None,

@@ -1,8 +1,8 @@
-"""Named arrays: the common base of forcectl's result objects."""
+"""Named arrays (the common base of forcectl's result objects) and sequences of runs."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, Iterator, Mapping, Tuple
+from typing import Any, Dict, Iterator, Mapping, Sequence, Tuple, TypeVar, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -74,3 +74,64 @@ class Frame(Mapping[str, npt.NDArray[Any]]):
                 for i in range(flat.shape[1]):
                     columns[f"{k}[{i}]"] = flat[:, i]
         return pd.DataFrame(columns)
+
+
+R = TypeVar("R", bound=Frame)
+
+
+class Runs(Sequence[R]):
+    """Several runs of one experiment (each a :class:`Frame`), in order.
+
+    ``runs[i]`` is the i-th run; ``len(runs)``, iteration and ``labels``
+    work as for a list. ``to_pandas()`` stacks the runs' traces in long
+    format with a ``run`` column (the run's label); ``summary()`` is one
+    row of metrics per run.
+    """
+
+    __slots__ = ("_runs",)
+
+    def __init__(self, runs: Sequence[R]) -> None:
+        self._runs: Tuple[R, ...] = tuple(runs)
+
+    @overload
+    def __getitem__(self, i: int) -> R: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> Sequence[R]: ...
+
+    def __getitem__(self, i: Union[int, slice]) -> Union[R, Sequence[R]]:
+        return self._runs[i]
+
+    def __len__(self) -> int:
+        return len(self._runs)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({', '.join(self.labels)})"
+
+    @property
+    def labels(self) -> Tuple[str, ...]:
+        """The runs' labels, in order."""
+        return tuple(str(getattr(r, "label", i)) for i, r in enumerate(self._runs))
+
+    def to_pandas(self) -> Any:
+        """The runs' traces stacked in one :class:`pandas.DataFrame` with a
+        ``run`` column holding each run's label (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install 'forcectl[pandas]'") from e
+        frames = []
+        for label, r in zip(self.labels, self._runs):
+            df = r.to_pandas()
+            df.insert(0, "run", label)
+            frames.append(df)
+        return pd.concat(frames, ignore_index=True)
+
+    def summary(self) -> Any:
+        """One row per run (index: its label) with its scalar metrics (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("summary() needs pandas: pip install 'forcectl[pandas]'") from e
+        rows = [dict(getattr(r, "metrics", None) or {}) for r in self._runs]
+        return pd.DataFrame(rows, index=pd.Index(self.labels, name="run"))

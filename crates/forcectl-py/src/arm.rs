@@ -1,0 +1,270 @@
+//! Seed 2's elastic-joint arm (`forcectl_sim::plant::ElasticArm`, eq. 1–2)
+//! with six joints, built from a URDF and a parameter file (by default the
+//! UR3 of `models/`), optionally pressing its ball tool on a plane.
+
+use forcectl_model::{Arm, load_arm};
+use forcectl_sim::env::geometry::{Environment, SurfaceContact, SurfaceContactConfig, Workpiece};
+use forcectl_sim::plant::{ElasticArm, ElasticArmConfig};
+use forcectl_sim::robot::ur3;
+use nalgebra::{Point3, SVector, Vector3, Vector6};
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::conv;
+use crate::errors::{self, IntoPy};
+use crate::sim::ns;
+
+const B: &str = "ElasticArm";
+
+/// A six-vector argument (joint values).
+fn joints(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, 6>> {
+    let v = conv::floats(obj, name)?;
+    if v.len() != 6 {
+        return Err(errors::argument(py, B, &format!("{name}.size"), v.len() as f64, "must be 6 (one per joint)"));
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(errors::argument(py, B, &format!("{name}[{i}]"), v[i], "must be finite"));
+    }
+    Ok(SVector::from_column_slice(&v))
+}
+
+/// A wrench argument `[f; m]` (N, N m).
+fn wrench(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vector6<f64>> {
+    joints(py, obj, "wrench")
+}
+
+fn material(name: &str) -> PyResult<forcectl_sim::env::geometry::Material> {
+    use forcectl_sim::env::geometry::Material;
+    match name {
+        "polymer" => Ok(Material::POLYMER),
+        "aluminium" => Ok(Material::ALUMINIUM),
+        other => Err(PyValueError::new_err(format!(
+            "ElasticArm: `material` = {other:?} must be 'polymer' or 'aluminium'"
+        ))),
+    }
+}
+
+/// The six-joint elastic arm of seed 2 eq. 1–2, stepped at its fine step.
+#[pyclass(module = "forcectl._forcectl", name = "ElasticArm")]
+pub(crate) struct PyElasticArm {
+    arm: ElasticArm<6>,
+    /// A horizontal plane under the ball tool, if any.
+    surface: Option<SurfaceContact>,
+    /// The environment's wrench on the tool at the last evaluation.
+    wrench: Vector6<f64>,
+}
+
+impl PyElasticArm {
+    /// The contact wrench at the present state (zero without a surface).
+    fn sense(&mut self) {
+        self.wrench = match &mut self.surface {
+            Some(s) => {
+                let q = self.arm.link_position();
+                let frames = self.arm.chain().frames(&q);
+                let twist = self.arm.chain().jacobian_of(&frames) * self.arm.link_velocity();
+                s.wrench(&frames.tcp, &twist)
+            }
+            None => Vector6::zeros(),
+        };
+    }
+}
+
+#[pymethods]
+impl PyElasticArm {
+    #[new]
+    #[pyo3(signature = (urdf = None, params = None, *, base = "base_link", tip = "tool0", q = None, step = 5e-5, surface_z = None, material = "polymer", tool_radius = 0.005))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        urdf: Option<std::path::PathBuf>,
+        params: Option<std::path::PathBuf>,
+        base: &str,
+        tip: &str,
+        q: Option<&Bound<'_, PyAny>>,
+        step: f64,
+        surface_z: Option<f64>,
+        material: &str,
+        tool_radius: f64,
+    ) -> PyResult<Self> {
+        let models = std::path::Path::new(ur3::MODELS);
+        let urdf = urdf.unwrap_or_else(|| models.join("ur3.urdf"));
+        let params = params.unwrap_or_else(|| models.join("ur3.toml"));
+        let model: Arm<6> = load_arm::<6>(&urdf, &params, base, tip).py_err(py)?;
+        let q0 = match q {
+            Some(q) => joints(py, q, "q")?,
+            None => SVector::from(ur3::STROKE_SEED),
+        };
+        let step_ns = ns(py, B, "step", step)?;
+        let mut arm = ElasticArm::new(ElasticArmConfig::from_arm(&model, &q0, step_ns)).py_err(py)?;
+        arm.rest_at(&q0);
+        let surface = match surface_z {
+            None => None,
+            Some(z) => {
+                if !z.is_finite() {
+                    return Err(errors::argument(py, B, "surface_z", z, "must be finite (m)"));
+                }
+                let cfg = SurfaceContactConfig {
+                    workpiece: Workpiece::Plane { point: Point3::new(0.0, 0.0, z), normal: Vector3::z_axis() },
+                    material: self::material(material)?,
+                    tool_radius,
+                    pad: None,
+                    slip_speed: 1e-3,
+                };
+                Some(SurfaceContact::new(cfg).py_err(py)?)
+            }
+        };
+        let mut s = Self { arm, surface, wrench: Vector6::zeros() };
+        s.sense();
+        Ok(s)
+    }
+
+    fn rest_at(&mut self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<()> {
+        let q = joints(py, q, "q")?;
+        self.arm.rest_at(&q);
+        self.sense();
+        Ok(())
+    }
+
+    #[pyo3(signature = (q, theta, qdot = None, thetadot = None))]
+    fn set_state(
+        &mut self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        theta: &Bound<'_, PyAny>,
+        qdot: Option<&Bound<'_, PyAny>>,
+        thetadot: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let z = SVector::<f64, 6>::zeros();
+        let (q, theta) = (joints(py, q, "q")?, joints(py, theta, "theta")?);
+        let qdot = qdot.map(|v| joints(py, v, "qdot")).transpose()?.unwrap_or(z);
+        let thetadot = thetadot.map(|v| joints(py, v, "thetadot")).transpose()?.unwrap_or(z);
+        self.arm.set_state(&q, &theta, &qdot, &thetadot);
+        self.sense();
+        Ok(())
+    }
+
+    #[pyo3(signature = (tau = None, *, tau_ext = None, wrench = None, steps = 1))]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        tau: Option<&Bound<'_, PyAny>>,
+        tau_ext: Option<&Bound<'_, PyAny>>,
+        wrench: Option<&Bound<'_, PyAny>>,
+        steps: usize,
+    ) -> PyResult<()> {
+        let z = SVector::<f64, 6>::zeros();
+        let tau = tau.map(|v| joints(py, v, "tau")).transpose()?.unwrap_or(z);
+        let tau_ext = tau_ext.map(|v| joints(py, v, "tau_ext")).transpose()?.unwrap_or(z);
+        let applied = wrench.map(|w| self::wrench(py, w)).transpose()?.unwrap_or_else(Vector6::zeros);
+        let this = &mut *self;
+        py.detach(|| {
+            for _ in 0..steps {
+                // The wrench on the tool (contact plus applied) held over the
+                // fine step, mapped by Jᵀ at the step's start.
+                let w = this.wrench + applied;
+                let ext = tau_ext + this.arm.jacobian().transpose() * w;
+                this.arm.step(&tau, &ext);
+                this.sense();
+            }
+        });
+        Ok(())
+    }
+
+    #[getter]
+    fn link_position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.link_position())
+    }
+
+    #[getter]
+    fn motor_position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.motor_position())
+    }
+
+    #[getter]
+    fn link_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.link_velocity())
+    }
+
+    #[getter]
+    fn motor_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.motor_velocity())
+    }
+
+    #[getter]
+    fn spring_torque<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.spring_torque())
+    }
+
+    #[getter]
+    fn contact_wrench<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.wrench)
+    }
+
+    #[getter]
+    fn tcp_pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let m = self.arm.tcp_pose().to_homogeneous();
+        conv::matrix(py, m.transpose().as_slice().to_vec(), [4, 4])
+    }
+
+    #[getter]
+    fn tcp_twist<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.tcp_twist())
+    }
+
+    #[getter]
+    fn jacobian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let j = self.arm.jacobian();
+        conv::matrix(py, j.transpose().as_slice().to_vec(), [6, 6])
+    }
+
+    #[getter]
+    fn energy(&self) -> f64 {
+        self.arm.energy()
+    }
+
+    #[getter]
+    fn time(&self) -> f64 {
+        self.arm.time_ns() as f64 * 1e-9
+    }
+
+    #[getter]
+    fn step_size(&self) -> f64 {
+        self.arm.config().step_ns as f64 * 1e-9
+    }
+
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.config().stiffness)
+    }
+
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.config().damping)
+    }
+
+    #[getter]
+    fn link_inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.config().link_inertia)
+    }
+
+    #[getter]
+    fn motor_inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.config().motor_inertia)
+    }
+
+    #[getter]
+    fn link_friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.config().link_friction)
+    }
+
+    #[getter]
+    fn motor_friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::array1(py, &self.arm.config().motor_friction)
+    }
+
+    fn __repr__(&self) -> String {
+        let q: Vec<f64> = self.arm.link_position().iter().copied().collect();
+        format!("ElasticArm(time={}, link_position={q:?})", self.arm.time_ns() as f64 * 1e-9)
+    }
+}

@@ -1,0 +1,309 @@
+//! Seed 2's experiments on the simulated UR3 (`forcectl_sim::scenario::seed2`):
+//! the inner loops (§6.1), the outer laws (§6.2) and polishing (§6.3), each
+//! run in Rust with the GIL released (the runs of one experiment in
+//! parallel), returned as dicts of NumPy columns and metrics.
+
+use forcectl_sim::env::geometry::Material;
+use forcectl_sim::metrics::{ForceMetrics, ImpactMetrics};
+use forcectl_sim::scenario::seed2::inner::{InnerProtocol, run_inner};
+use forcectl_sim::scenario::seed2::outer::{Derivative, OuterProtocol, run_outer};
+use forcectl_sim::scenario::seed2::polishing::{Polish, PolishProtocol, run_polishing};
+use forcectl_sim::scenario::seed2::{PICK_BAND, Seed2Error, Stroke, Ur3};
+use forcectl_sim::scenario::task::{Outcome, TaskEventKind, TaskResult};
+use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::errors::{self, IntoPy};
+
+impl<T> IntoPy<T> for Result<T, Seed2Error> {
+    fn py_err(self, py: Python<'_>) -> PyResult<T> {
+        self.map_err(|e| match e {
+            Seed2Error::Model(m) => errors::model(py, &m),
+            Seed2Error::Config(c) => errors::config(py, &c),
+            Seed2Error::Reach { y, error } => {
+                errors::argument(py, "Stroke", "y", y, &format!("is out of the UR3's reach ({error})"))
+            }
+        })
+    }
+}
+
+/// The `"quick"` or the `"full"` protocol of an experiment.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Length {
+    Quick,
+    Full,
+}
+
+fn length(protocol: &str, name: &str) -> PyResult<Length> {
+    match protocol {
+        "quick" => Ok(Length::Quick),
+        "full" => Ok(Length::Full),
+        other => Err(PyValueError::new_err(format!("{name}: `protocol` = {other:?} must be 'quick' or 'full'"))),
+    }
+}
+
+fn material(name: &str, block: &str) -> PyResult<Material> {
+    match name {
+        "polymer" => Ok(Material::POLYMER),
+        "aluminium" => Ok(Material::ALUMINIUM),
+        other => {
+            Err(PyValueError::new_err(format!("{block}: `material` = {other:?} must be 'polymer' or 'aluminium'")))
+        }
+    }
+}
+
+/// The stroke `(from, to, speed)` (m, m, m/s) over `default`, checked.
+fn stroke(py: Python<'_>, block: &str, s: Option<(f64, f64, f64)>, default: Stroke) -> PyResult<Stroke> {
+    let Some((from, to, speed)) = s else { return Ok(default) };
+    for (field, v) in [("stroke.from", from), ("stroke.to", to)] {
+        if !v.is_finite() {
+            return Err(errors::argument(py, block, field, v, "must be finite (m)"));
+        }
+    }
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err(errors::argument(py, block, "stroke.speed", speed, "must be finite and > 0 (m/s)"));
+    }
+    if (to - from).abs() < 1e-4 {
+        return Err(errors::argument(py, block, "stroke.to", to, "must be at least 0.1 mm from `stroke.from`"));
+    }
+    Ok(Stroke { from, to, speed })
+}
+
+fn positive(py: Python<'_>, block: &str, field: &str, v: f64) -> PyResult<f64> {
+    if v.is_finite() && v > 0.0 { Ok(v) } else { Err(errors::argument(py, block, field, v, "must be finite and > 0")) }
+}
+
+fn finite(py: Python<'_>, block: &str, field: &str, v: f64) -> PyResult<f64> {
+    if v.is_finite() { Ok(v) } else { Err(errors::argument(py, block, field, v, "must be finite")) }
+}
+
+fn force_metrics<'py>(py: Python<'py>, m: &Option<ForceMetrics>) -> PyResult<Bound<'py, PyAny>> {
+    let Some(m) = m else { return Ok(py.None().into_bound(py)) };
+    let d = PyDict::new(py);
+    for (k, v) in [
+        ("force_ref", m.force_ref),
+        ("band", m.band),
+        ("duration", m.duration_s),
+        ("mean", m.mean),
+        ("std", m.std),
+        ("error_pct", m.error_pct),
+        ("max", m.max),
+        ("min", m.min),
+        ("below_per_minute", m.below_per_minute()),
+        ("above_per_minute", m.above_per_minute()),
+    ] {
+        d.set_item(k, v)?;
+    }
+    for (k, v) in [
+        ("samples", m.samples),
+        ("below", m.below),
+        ("above", m.above),
+        ("below_excursions", m.below_excursions),
+        ("above_excursions", m.above_excursions),
+    ] {
+        d.set_item(k, v)?;
+    }
+    Ok(d.into_any())
+}
+
+fn impact_metrics<'py>(py: Python<'py>, m: &Option<ImpactMetrics>) -> PyResult<Bound<'py, PyAny>> {
+    let Some(m) = m else { return Ok(py.None().into_bound(py)) };
+    let d = PyDict::new(py);
+    d.set_item("peak", m.peak)?;
+    d.set_item("overshoot_pct", m.overshoot_pct)?;
+    d.set_item("time_to_reference", m.time_to_reference.unwrap_or(f64::NAN))?;
+    d.set_item("settling_time", m.settling_time.unwrap_or(f64::NAN))?;
+    Ok(d.into_any())
+}
+
+fn outcome(o: &Outcome) -> &'static str {
+    match o {
+        Outcome::Running => "running",
+        Outcome::Completed => "completed",
+        Outcome::Stopped(_) => "stopped",
+        Outcome::Timeout => "timeout",
+    }
+}
+
+fn event_name(k: &TaskEventKind) -> String {
+    match k {
+        TaskEventKind::Phase(p) => format!("phase {:?} -> {:?}", p.from, p.to),
+        TaskEventKind::Guard(g) => format!("guard {g:?}"),
+        TaskEventKind::PathStart => "path start".into(),
+        TaskEventKind::PathEnd => "path end".into(),
+        TaskEventKind::Stop(s) => format!("stop {s:?}"),
+    }
+}
+
+/// The record of a task: columns, events, outcome and its windows.
+fn task_dict<'py>(py: Python<'py>, r: &TaskResult) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let columns = PyDict::new(py);
+    for name in r.trace.names() {
+        columns.set_item(name, PyArray1::from_slice(py, r.column(name)))?;
+    }
+    d.set_item("columns", columns)?;
+    let events = PyList::empty(py);
+    for e in &r.events {
+        events.append((e.time_s, event_name(&e.kind)))?;
+    }
+    d.set_item("events", events)?;
+    d.set_item("outcome", outcome(&r.outcome))?;
+    d.set_item("period", r.period)?;
+    d.set_item("stroke", r.stroke())?;
+    d.set_item("contact_time", r.contact_time())?;
+    d.set_item("contact_losses", r.contact_losses())?;
+    d.set_item("emergency_stop", r.emergency_stop())?;
+    d.set_item("metrics", force_metrics(py, &r.tracking_metrics(PICK_BAND))?)?;
+    Ok(d)
+}
+
+fn load(py: Python<'_>) -> PyResult<Ur3> {
+    py.detach(Ur3::load).py_err(py)
+}
+
+/// Seed 2 §6.1 (Fig. 6–8): the absolute, incremental and velocity inner loops
+/// on the polymer and the aluminium plate.
+#[pyfunction]
+#[pyo3(signature = (*, protocol = "quick", stroke = None, plate_height = 0.0, kp_position = None, kp_velocity = None, force_ref = None, segments = None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn seed2_inner<'py>(
+    py: Python<'py>,
+    protocol: &str,
+    stroke: Option<(f64, f64, f64)>,
+    plate_height: f64,
+    kp_position: Option<f64>,
+    kp_velocity: Option<f64>,
+    force_ref: Option<f64>,
+    segments: Option<usize>,
+) -> PyResult<Bound<'py, PyList>> {
+    let b = "InnerProtocol";
+    let base = match length(protocol, "seed2_inner")? {
+        Length::Quick => InnerProtocol::quick(),
+        Length::Full => InnerProtocol::full(),
+    };
+    let p = InnerProtocol {
+        stroke: self::stroke(py, b, stroke, base.stroke)?,
+        plate_height: finite(py, b, "plate_height", plate_height)?,
+        kp_position: positive(py, b, "kp_position", kp_position.unwrap_or(base.kp_position))?,
+        kp_velocity: positive(py, b, "kp_velocity", kp_velocity.unwrap_or(base.kp_velocity))?,
+        force_ref: positive(py, b, "force_ref", force_ref.unwrap_or(base.force_ref))?,
+        segments: segments.unwrap_or(base.segments),
+    };
+    if p.segments == 0 {
+        return Err(errors::argument(py, b, "segments", 0.0, "must be > 0"));
+    }
+    let ur3 = load(py)?;
+    let runs = py.detach(|| run_inner(&ur3, &p)).py_err(py)?;
+    let out = PyList::empty(py);
+    for r in &runs {
+        let d = task_dict(py, &r.result)?;
+        d.set_item("loop", r.l.tag())?;
+        d.set_item("loop_name", r.l.name())?;
+        d.set_item("plate", r.plate)?;
+        let seg = PyDict::new(py);
+        let col = |f: fn(&forcectl_sim::scenario::seed2::inner::Segment) -> f64| {
+            PyArray1::from_vec(py, r.segments.iter().map(f).collect())
+        };
+        seg.set_item("y", col(|s| s.y))?;
+        seg.set_item("kz", col(|s| s.kz))?;
+        seg.set_item("active_k", col(|s| s.active_k))?;
+        seg.set_item("mean", col(|s| s.mean))?;
+        seg.set_item("std", col(|s| s.std))?;
+        d.set_item("segments", seg)?;
+        d.set_item("drift", r.drift().unwrap_or(f64::NAN))?;
+        d.set_item("worst_segment_error", r.worst_segment_error(p.force_ref).unwrap_or(f64::NAN))?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// Seed 2 §6.2 (Fig. 9–10, Tables 6–7): P, PV, PD, PI, PIV and P+FF with
+/// Table 6's gains on the velocity loop, then PD with `K_df` as printed.
+#[pyfunction]
+#[pyo3(signature = (*, protocol = "quick", stroke = None, material = "polymer", force_ref = None))]
+pub(crate) fn seed2_outer<'py>(
+    py: Python<'py>,
+    protocol: &str,
+    stroke: Option<(f64, f64, f64)>,
+    material: &str,
+    force_ref: Option<f64>,
+) -> PyResult<Bound<'py, PyList>> {
+    let b = "OuterProtocol";
+    let base = match length(protocol, "seed2_outer")? {
+        Length::Quick => OuterProtocol::quick(),
+        Length::Full => OuterProtocol::full(),
+    };
+    let p = OuterProtocol {
+        stroke: self::stroke(py, b, stroke, base.stroke)?,
+        material: self::material(material, b)?,
+        force_ref: positive(py, b, "force_ref", force_ref.unwrap_or(base.force_ref))?,
+    };
+    let ur3 = load(py)?;
+    let runs = py.detach(|| run_outer(&ur3, &p)).py_err(py)?;
+    let out = PyList::empty(py);
+    for r in &runs {
+        let d = task_dict(py, &r.result)?;
+        d.set_item("law", r.law.tag())?;
+        d.set_item("law_name", r.law.name())?;
+        d.set_item(
+            "derivative",
+            match r.derivative {
+                Derivative::PerSample => "per_sample",
+                Derivative::AsPrinted => "as_printed",
+            },
+        )?;
+        d.set_item("impact", impact_metrics(py, &r.impact)?)?;
+        d.set_item("points", r.points().map(|p| p.to_vec()))?;
+        d.set_item("total", r.total())?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// Seed 2 §6.3 (Fig. 11–12, Table 8): polishing under PIV at each of `forces`
+/// and the position-only program.
+#[pyfunction]
+#[pyo3(signature = (*, protocol = "quick", stroke = None, forces = None, uncontrolled_force = None, height = None, slope = None))]
+pub(crate) fn seed2_polishing<'py>(
+    py: Python<'py>,
+    protocol: &str,
+    stroke: Option<(f64, f64, f64)>,
+    forces: Option<(f64, f64)>,
+    uncontrolled_force: Option<f64>,
+    height: Option<f64>,
+    slope: Option<f64>,
+) -> PyResult<Bound<'py, PyList>> {
+    let b = "PolishProtocol";
+    let base = match length(protocol, "seed2_polishing")? {
+        Length::Quick => PolishProtocol::quick(),
+        Length::Full => PolishProtocol::full(),
+    };
+    let (f0, f1) = forces.unwrap_or((base.forces[0], base.forces[1]));
+    let mut surface = base.surface;
+    surface.height = finite(py, b, "height", height.unwrap_or(surface.height))?;
+    surface.slope = finite(py, b, "slope", slope.unwrap_or(surface.slope))?;
+    let p = PolishProtocol {
+        stroke: self::stroke(py, b, stroke, base.stroke)?,
+        surface,
+        forces: [positive(py, b, "forces[0]", f0)?, positive(py, b, "forces[1]", f1)?],
+        uncontrolled_force: positive(py, b, "uncontrolled_force", uncontrolled_force.unwrap_or(base.uncontrolled_force))?,
+    };
+    let ur3 = load(py)?;
+    let runs = py.detach(|| run_polishing(&ur3, &p)).py_err(py)?;
+    let out = PyList::empty(py);
+    for r in &runs {
+        let d = task_dict(py, &r.result)?;
+        let (kind, f) = match r.kind {
+            Polish::Controlled(f) => ("controlled", f),
+            Polish::Uncontrolled(f) => ("uncontrolled", f),
+        };
+        d.set_item("kind", kind)?;
+        d.set_item("force_ref", f)?;
+        d.set_item("label", r.kind.label())?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
