@@ -38,3 +38,24 @@ def test_sweep_map_and_frames_to_pandas() -> None:
     df = forcectl.step_response(duration=0.2).to_pandas()
     assert list(df.columns) == ["time", "force_ref", "force", "command", "position", "contact"]
     plt.close("all")
+
+
+def test_seed_figures_draw_and_close() -> None:
+    r = forcectl.stiffness_change(4.0)
+    axes = r.plot()
+    assert len(axes) == 3
+    np.testing.assert_array_equal(axes[2].lines[1].get_ydata(), r.adaptive.estimate)
+    inner = forcectl.seed2.inner_loops(stroke=(0.16, 0.165, 0.001))
+    axes = inner.plot()
+    assert len(axes) == 4 and [len(ax.lines) for ax in axes[:3]] == [3, 3, 3]
+    outer = forcectl.seed2.outer_laws(stroke=(0.0, 0.004, 0.002))
+    axes = outer.plot()
+    assert [t.get_text() for t in axes[1].get_legend().get_texts()][:3] == ["P", "PI", "P+FF"]
+    polish = forcectl.seed2.polishing(stroke=(0.0, 0.004, 0.002))
+    axes = polish.plot()
+    assert len(axes) == 3
+    ax = plot.force_traces(polish)
+    assert len(ax.lines) == 4
+    assert plt.get_fignums()
+    plt.close("all")
+    assert not plt.get_fignums()

@@ -39,9 +39,9 @@ fn material(name: &str) -> PyResult<forcectl_sim::env::geometry::Material> {
     match name {
         "polymer" => Ok(Material::POLYMER),
         "aluminium" => Ok(Material::ALUMINIUM),
-        other => Err(PyValueError::new_err(format!(
-            "ElasticArm: `material` = {other:?} must be 'polymer' or 'aluminium'"
-        ))),
+        other => {
+            Err(PyValueError::new_err(format!("ElasticArm: `material` = {other:?} must be 'polymer' or 'aluminium'")))
+        }
     }
 }
 

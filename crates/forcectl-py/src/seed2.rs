@@ -289,7 +289,12 @@ pub(crate) fn seed2_polishing<'py>(
         stroke: self::stroke(py, b, stroke, base.stroke)?,
         surface,
         forces: [positive(py, b, "forces[0]", f0)?, positive(py, b, "forces[1]", f1)?],
-        uncontrolled_force: positive(py, b, "uncontrolled_force", uncontrolled_force.unwrap_or(base.uncontrolled_force))?,
+        uncontrolled_force: positive(
+            py,
+            b,
+            "uncontrolled_force",
+            uncontrolled_force.unwrap_or(base.uncontrolled_force),
+        )?,
     };
     let ur3 = load(py)?;
     let runs = py.detach(|| run_polishing(&ur3, &p)).py_err(py)?;

@@ -113,10 +113,8 @@ pub(crate) fn stiffness_change<'py>(
     protocol.set_item("test_force", if test_step { stiffness::TEST_FORCE } else { f64::NAN })?;
     protocol.set_item("change_at", s(stiffness::CHANGE_AT_NS))?;
     protocol.set_item("test_at", if test_step { s(stiffness::TEST_AT_NS) } else { f64::NAN })?;
-    protocol.set_item(
-        "duration",
-        s(if test_step { stiffness::TEST_DURATION_NS } else { stiffness::RISE_DURATION_NS }),
-    )?;
+    protocol
+        .set_item("duration", s(if test_step { stiffness::TEST_DURATION_NS } else { stiffness::RISE_DURATION_NS }))?;
     protocol.set_item("band", stiffness::BAND)?;
     d.set_item("protocol", protocol)?;
     Ok(d)

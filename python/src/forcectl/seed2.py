@@ -193,7 +193,7 @@ class OuterRun(TaskRun):
     law : str
         ``'p'``, ``'pv'``, ``'pd'``, ``'pi'``, ``'piv'`` or ``'p_ff'``.
     law_name : str
-        Table 6's name (``'P'``, ``'PV'``, ``'PD'``, ``'PI'``, ``'PIV'``, ``'P + FF'``).
+        Table 6's name (``'P'``, ``'PV'``, ``'PD'``, ``'PI'``, ``'PIV'``, ``'P+FF'``).
     derivative : str
         How PD's ``K_df`` is read: ``'per_sample'`` (on ``e(k) − e(k−1)``,
         the PD of Table 6) or ``'as_printed'`` (on ``de/dt``).
