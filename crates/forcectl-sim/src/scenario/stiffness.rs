@@ -20,11 +20,13 @@
 //!
 //! # Design
 //!
-//! [`Experiment::new`]: `ξ` = [`XI`] (0.9) and `K_f` for ζ = [`ZETA`] (0.5) on the
+//! [`Experiment::new`]: `ξ` = [`XI`] (0.8) and `K_f` for ζ = [`ZETA`] (0.5) on the
 //! nominal loop of each plant, from the root-locus tools; `K_0 = K_f · 350`.
 //! Seed 1's ξ = 0.997 leaves a slow integral mode (τ ≈ 6.8 s on the printed
-//! `G(z)`) that makes "within 5 % in 1 s" impossible for any gain; 0.9 puts
-//! it at τ ≈ 0.13 s and keeps the ratio of critical to design gain at 2.2.
+//! `G(z)`) that makes "within 5 % in 1 s" impossible for any gain; 0.8 puts
+//! it at τ ≈ 60 ms (printed) and 90 ms (joint) and keeps the ratio of
+//! critical to design gain near the paper's 2.2 (2.18 on the printed `G(z)`;
+//! REPRODUCTION.md, seed 1 §2.3, says why not 0.9).
 //!
 //! The estimator ([`estimator_config`]): the state-variable filter of eq. 16
 //! with `b` = 50 ms, RLS with the variable forgetting factor of Fortescue et
