@@ -1,6 +1,6 @@
 //! The simulator's plants, alone and in whole runs: seed 1's `G(z)` and
 //! joint model (10 s under the split timing), seed 2's six-joint elastic arm
-//! (a fine step with contact, a robot period of the work cell) and 60 s of
+//! (a fine step, with and without contact) and 60 s of seed 2's
 //! UR3 polishing.
 //!
 //! ```text
@@ -14,15 +14,15 @@
 use std::hint::black_box;
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
-use forcectl::{OuterInput, OuterLaw, OuterLawConfig, OutputLimits};
-use forcectl_model::pose_error;
 use forcectl_sim::env::geometry::{Environment, Material, Pad, SurfaceContact, SurfaceContactConfig, Workpiece};
 use forcectl_sim::plant::{ElasticArm, ElasticArmConfig, JointPlant, JointPlantConfig, PositionLoop, TfPlant};
-use forcectl_sim::robot::{Command, InnerLoop, InnerLoopConfig, Mapping, Mode, Workcell, ur3};
+use forcectl_sim::robot::ur3;
+use forcectl_sim::scenario::seed2::outer::{Derivative, Law};
+use forcectl_sim::scenario::seed2::polishing::PolishProtocol;
+use forcectl_sim::scenario::seed2::{self};
 use forcectl_sim::scenario::stiffness::XI;
 use forcectl_sim::scenario::{LoopDesign, NOMINAL_STIFFNESS, Seed1Plant, StepScenario, run_step};
-use forcectl_sim::sensor::{ForceSensor, ForceSensorConfig};
-use nalgebra::{Point3, SVector, Vector1, Vector3, Vector6};
+use nalgebra::{Point3, SVector, Vector3, Vector6};
 
 mod common;
 use common::{TABLE, ThreadCpuTime, uniform, uniform_f64};
@@ -79,8 +79,6 @@ fn joint_split(c: &mut Criterion<ThreadCpuTime>) {
 // Seed 2: the UR3.
 
 const RADIUS: f64 = 0.005;
-const F_D: f64 = -5.0;
-const PERIOD: f64 = 0.008;
 
 struct Ur3 {
     arm: forcectl_model::Arm<6>,
@@ -154,115 +152,39 @@ fn elastic_arm(c: &mut Criterion<ThreadCpuTime>) {
     });
 }
 
-/// A UR3 polishing a polymer plate through its Jacobian-transpose velocity
-/// loop (8 ms) at 5 N: the core's PIV law (seed 2 Table 6's gains,
-/// `K_pf` = 0.001 (m/s)/N, `K_if` = 0.0001, `K_vf` = 0.03) on the tool's z
-/// axis, the other axes servoing the stroke plan, 1 s of settling and then
-/// back-and-forth strokes of 0.2 m along y at 20 mm/s. The HEX-EB165 sensor
-/// model samples at 500 Hz with its noise; the plant runs at 50 µs (160
-/// fine steps per robot period, each with forward kinematics, J and the
-/// contact query).
-///
-/// This is a minimal loop over the simulator's [`Workcell`] written for the
-/// benchmark (the simulator has no task runner for seed 2 yet).
-struct Polishing {
-    cell: Workcell<SurfaceContact, 6>,
-    law: OuterLaw<f64, 1>,
-}
-
-impl Polishing {
-    fn new(s: &Ur3) -> Self {
-        let icfg = InnerLoopConfig::ur3(
-            Mode::Velocity,
-            Mapping::JacobianTranspose,
-            &s.arm.params.stiffness,
-            &s.cfg.link_inertia,
-            &s.cfg.motor_inertia,
-        );
-        let mut arm = ElasticArm::new(s.cfg.clone()).unwrap();
-        arm.rest_at(&s.q0);
-        let sensor = ForceSensor::new(ForceSensorConfig::hex_eb165(7)).unwrap();
-        let cell = Workcell::new(arm, InnerLoop::new(icfg, s.arm.chain).unwrap(), plate(), Some(sensor)).unwrap();
-        let v = Vector1::new;
-        let limits = OutputLimits { max: v(0.05), max_rate: v(1.0), period: PERIOD };
-        let law = OuterLaw::new(OuterLawConfig::piv(v(0.001), v(0.0001), v(0.03), limits)).unwrap();
-        Self { cell, law }
-    }
-
-    /// The plan at time `t` (s): lateral position y and speed.
-    fn plan(t: f64) -> (f64, f64) {
-        let (speed, length) = (0.02, 0.2);
-        let s = speed * (t - 1.0).max(0.0);
-        let phase = s % (2.0 * length);
-        if t < 1.0 {
-            (0.0, 0.0)
-        } else if phase < length {
-            (phase, speed)
-        } else {
-            (2.0 * length - phase, -speed)
-        }
-    }
-
-    /// Runs `periods` robot periods; returns the force on the plate along z
-    /// at every period (N, negative when pressing).
-    fn run(&mut self, periods: usize) -> Vec<f64> {
-        let mut out = Vec::with_capacity(periods);
-        for k in 0..periods {
-            let (y, vy) = Self::plan(k as f64 * PERIOD);
-            let plan = ur3::stroke_pose(y, ur3::STROKE_Z);
-            let f = -self.cell.measured_wrench();
-            let x = self.cell.arm().tcp_pose();
-            let vz = self.cell.arm().tcp_twist()[2];
-            let input =
-                OuterInput { force_ref: Vector1::new(F_D), force: Vector1::new(f[2]), velocity: Vector1::new(vz) };
-            let u = self.law.step(&input)[0];
-            let mut twist = pose_error(&x, &plan) * 5.0 + Vector6::new(0.0, vy, 0.0, 0.0, 0.0, 0.0);
-            twist[2] = u;
-            self.cell.period(&Command::Twist(twist));
-            out.push(-self.cell.wrench()[2]);
-        }
-        out
-    }
-}
-
-fn workcell(c: &mut Criterion<ThreadCpuTime>) {
-    let s = ur3();
-    // One robot period (8 ms: the motion loop and 160 fine steps) while
-    // polishing, from the state reached after 2 s.
-    let mut p = Polishing::new(&s);
-    p.run(250);
-    let mut k = 0;
-    c.bench_function("plant/Workcell6.period/ur3-polishing", |b| {
-        b.iter(|| {
-            let f = p.run(1);
-            k += 1;
-            black_box(f)
-        })
-    });
-}
-
+/// 60 s of seed 2's polishing (§6.3) as `forcectl reproduce` runs it: the
+/// UR3 through its Jacobian-transpose velocity loop (8 ms), the PIV law of
+/// Table 6 at 5 N on the polishing pad over the tilted aluminium plate of
+/// [`PolishProtocol::full`], the HEX-EB165 sensor model, the plant at 50 µs
+/// (160 fine steps per robot period, each with forward kinematics, `J` and
+/// the contact query): approach, impact and a 0.1 m stroke at 2 mm/s
+/// (`scenario::seed2::run`, the trace of every period included).
 fn polishing(c: &mut Criterion<ThreadCpuTime>) {
-    let s = ur3();
-    // 60 s of polishing (7 500 robot periods, 1.2 million plant steps).
-    let periods = 7_500;
-    let f = Polishing::new(&s).run(periods);
-    // The loop holds the force: after the first second, the mean within
-    // 2 % of f_d and the plate never left.
-    let tail = &f[125..];
-    let mean = tail.iter().sum::<f64>() / tail.len() as f64;
-    let worst = tail.iter().fold(0.0f64, |m, v| m.max((v - F_D).abs()));
-    println!("polishing: mean f_z {mean:.3} N (f_d {F_D} N), largest |f_z − f_d| {worst:.3} N after 1 s");
-    assert!((mean - F_D).abs() < 0.02 * F_D.abs(), "mean force {mean}");
-    assert!(tail.iter().all(|&v| v < 0.0), "contact lost");
-    c.bench_function("scenario/UR3-polishing-60s/ur3", |b| {
-        b.iter_batched(|| Polishing::new(&s), |mut p| black_box(p.run(periods)), BatchSize::PerIteration)
-    });
+    let ur3 = seed2::Ur3::load().unwrap();
+    let surface = PolishProtocol::full().surface;
+    let stroke = seed2::Stroke { from: 0.0, to: 0.1, speed: 0.002 };
+    let piv = Law::Piv.config(Derivative::PerSample);
+    let once = || seed2::run(&ur3, seed2::Loop::Velocity, piv, 5.0, &surface, &stroke, 300).unwrap();
+    // The run is the claim's: about 60 s simulated, the force held.
+    let r = once();
+    let t = r.column("time_s");
+    let simulated = t[t.len() - 1] - t[0];
+    let m = r.tracking_metrics(seed2::PICK_BAND).unwrap();
+    println!(
+        "polishing: {simulated:.2} s simulated ({} periods), mean {:.3} N (5 N), std {:.3} N",
+        t.len(),
+        m.mean,
+        m.std
+    );
+    assert!((55.0..65.0).contains(&simulated), "{simulated} s");
+    assert!((m.mean - 5.0).abs() < 0.1, "{m:?}");
+    c.bench_function("scenario/UR3-polishing-60s/ur3", |b| b.iter(|| black_box(once())));
 }
 
 criterion_group! {
     name = benches;
     config = common::micro();
-    targets = seed1, elastic_arm, workcell
+    targets = seed1, elastic_arm
 }
 criterion_group! {
     name = runs;
