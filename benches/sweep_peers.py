@@ -8,8 +8,8 @@ The work: seed 1's printed G(z) at 10 ms, the incremental PI of seed 1 eq. 9
 Peers, each timed in this one process (median of --repeat runs):
 
 - ``forcectl.sweep`` (Rust: 16 runs per instruction stream, all cores, GIL
-  released), with and without the per-run step metrics, and with the
-  metrics only (no traces);
+  released), with and without the per-run step metrics, into a buffer
+  reused from run to run (``out=``), and with the metrics only (no traces);
 - hand-written batched NumPy: all runs as one vector per signal, stepped tick
   by tick with the same operations (unilateral contact, PI, output limits,
   transposed direct form II), checked against forcectl;
@@ -61,6 +61,15 @@ def grid() -> Tuple[np.ndarray, np.ndarray]:
 
 def run_forcectl(metrics: bool) -> np.ndarray:
     r = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS, samples=SAMPLES, metrics=metrics, progress=False)
+    assert r.force is not None
+    return r.force.reshape(-1, SAMPLES)
+
+
+BUFFER = np.empty(len(GAINS) * len(STIFFNESS) * SAMPLES)
+
+
+def run_forcectl_into_buffer() -> np.ndarray:
+    r = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS, samples=SAMPLES, metrics=False, progress=False, out=BUFFER)
     assert r.force is not None
     return r.force.reshape(-1, SAMPLES)
 
@@ -172,6 +181,9 @@ def main() -> None:
     rows = []
     t_fc, ours = timed(lambda: run_forcectl(metrics=False), args.repeat)
     rows.append(("forcectl.sweep (traces)", t_fc, n, False))
+    t_fb, into = timed(run_forcectl_into_buffer, args.repeat)
+    assert np.array_equal(into, ours)
+    rows.append(("forcectl.sweep (traces, into a reused out=)", t_fb, n, False))
     t_fcm, _ = timed(lambda: run_forcectl(metrics=True), args.repeat)
     rows.append(("forcectl.sweep (traces + metrics)", t_fcm, n, False))
     t_fmo, _ = timed(run_forcectl_metrics_only, args.repeat)

@@ -36,6 +36,44 @@ def test_ten_thousand_step_responses_agree_with_single_runs() -> None:
     assert r.metrics.contact_losses[0, 0] == 0
 
 
+def test_a_sweep_into_out_reuses_the_buffer_and_equals_a_fresh_one() -> None:
+    fresh = forcectl.sweep(gain=GAINS[::10], stiffness=STIFFNESS[::10], samples=300, progress=False)
+    assert fresh.force is not None
+    buf = np.full(100 * 300, np.nan)
+    again = forcectl.sweep(gain=GAINS[::10], stiffness=STIFFNESS[::10], samples=300, progress=False, out=buf)
+    assert again.force is not None and again.force.shape == (10, 10, 300)
+    assert np.shares_memory(again.force, buf)
+    np.testing.assert_array_equal(again.force, fresh.force)
+    np.testing.assert_array_equal(buf.reshape(10, 10, 300), fresh.force)
+    # A second sweep into the same buffer overwrites every sample.
+    other = forcectl.sweep(gain=GAINS[::10] * 0.5, stiffness=STIFFNESS[::10], samples=300, progress=False, out=buf)
+    assert other.force is not None and np.shares_memory(other.force, buf)
+    single = forcectl.step_response(gain=GAINS[90] * 0.5, stiffness=STIFFNESS[90], duration=3.0)
+    np.testing.assert_array_equal(buf.reshape(10, 10, 300)[9, 9], single.force)
+
+
+def test_out_of_the_wrong_kind_is_refused_and_left_alone() -> None:
+    kw = dict(gain=GAINS[:4], stiffness=STIFFNESS[:5], samples=100, progress=False)
+    with pytest.raises(TypeError, match="out"):
+        forcectl.sweep(**kw, out=np.zeros(2000, dtype=np.float32))  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="out"):
+        forcectl.sweep(**kw, out=[0.0] * 2000)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="must be 20 runs"):
+        forcectl.sweep(**kw, out=np.zeros(2001))
+    with pytest.raises(ValueError, match=r"shape \[20, 50\], must be \(20, 100\)"):
+        forcectl.sweep(**kw, out=np.zeros(1000))
+    strided = np.zeros(4000)[::2]
+    with pytest.raises(ValueError, match="C-contiguous"):
+        forcectl.sweep(**kw, out=strided)
+    frozen = np.zeros(2000)
+    frozen.flags.writeable = False
+    with pytest.raises(ValueError, match="out"):
+        forcectl.sweep(**kw, out=frozen)
+    with pytest.raises(ValueError, match="traces=False"):
+        forcectl.sweep(**kw, traces=False, out=np.zeros(2000))
+    assert not frozen.any() and not strided.any()
+
+
 def test_paired_sweep_without_grid_and_the_table() -> None:
     r = forcectl.sweep(gain=[0.02, 0.06], stiffness=[350.0, 700.0], grid=False, duration=1.0, progress=False)
     assert r.shape == (2,)

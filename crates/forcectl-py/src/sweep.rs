@@ -13,7 +13,7 @@ use std::sync::{Condvar, Mutex};
 use std::time::Duration;
 
 use forcectl_sim::sweep::{RunMetrics, StepRuns, SweepBuffers, SweepControl, SweepError, sweep_shape, sweep_step_into};
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -35,7 +35,7 @@ fn sweep_error(py: Python<'_>, e: &SweepError) -> PyErr {
 /// Runs the force step once per run; per-run parameters are 1-D arrays of
 /// equal length (or one value).
 #[pyfunction]
-#[pyo3(signature = (plant = None, *, gain = Floats::one(0.06), stiffness = Floats::one(350.0), xi = Floats::one(0.997), force_ref = Floats::one(70.0), max_command = Floats::one(100.0), max_rate = Floats::one(1e4), duration = 3.0, band = 0.02, threads = 0, traces = true, metrics = true, progress = None, interval = 0.05))]
+#[pyo3(signature = (plant = None, *, gain = Floats::one(0.06), stiffness = Floats::one(350.0), xi = Floats::one(0.997), force_ref = Floats::one(70.0), max_command = Floats::one(100.0), max_rate = Floats::one(1e4), duration = 3.0, band = 0.02, threads = 0, traces = true, metrics = true, progress = None, interval = 0.05, out = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep_step<'py>(
     py: Python<'py>,
@@ -53,6 +53,7 @@ pub(crate) fn sweep_step<'py>(
     metrics: bool,
     progress: Option<&Bound<'py, PyAny>>,
     interval: f64,
+    out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(interval.is_finite() && interval > 0.0) {
         return Err(errors::argument(py, "sweep", "interval", interval, "must be > 0 (s)"));
@@ -67,8 +68,31 @@ pub(crate) fn sweep_step<'py>(
         max_rate: &max_rate.0,
     };
     let (n, samples) = sweep_shape(&base, &runs).map_err(|e| sweep_error(py, &e))?;
-    let force = if traces { Some(PyArray2::<f64>::zeros(py, [n, samples], false)) } else { None };
-    let mut force_rw = force.as_ref().map(|f| f.readwrite());
+    // The traces go into `out` when the caller gives one (a buffer reused
+    // across sweeps: no fresh pages to fault in), else into a new array.
+    let force = match (traces, out) {
+        (false, Some(_)) => {
+            return Err(PyValueError::new_err("sweep: `out` is given but traces=False: there are no traces to write"));
+        }
+        (false, None) => None,
+        (true, Some(o)) => {
+            if o.shape() != [n, samples] {
+                return Err(PyValueError::new_err(format!(
+                    "sweep: `out` has shape {:?}, must be ({n}, {samples}) (runs × samples)",
+                    o.shape()
+                )));
+            }
+            if !o.is_c_contiguous() {
+                return Err(PyValueError::new_err("sweep: `out` must be C-contiguous"));
+            }
+            Some(o)
+        }
+        (true, None) => Some(PyArray2::<f64>::zeros(py, [n, samples], false)),
+    };
+    let mut force_rw = match force.as_ref() {
+        Some(f) => Some(f.try_readwrite().map_err(|e| PyValueError::new_err(format!("sweep: `out`: {e}")))?),
+        None => None,
+    };
     let mut run_metrics = if metrics { vec![nan_metrics(); n] } else { Vec::new() };
     let buffers = SweepBuffers {
         force: match force_rw.as_mut() {

@@ -816,5 +816,6 @@ def sweep_step(
     metrics: bool = True,
     progress: Optional[Callable[[int, int], object]] = None,
     interval: float = 0.05,
+    out: Optional[npt.NDArray[np.float64]] = None,
 ) -> Dict[str, Any]:
     """The batched sweep on flat per-run arrays (use :func:`forcectl.sweep`)."""

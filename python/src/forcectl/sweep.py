@@ -140,6 +140,7 @@ def sweep(
     progress: Optional[bool] = None,
     callback: Optional[Callable[[int, int], object]] = None,
     interval: float = 0.1,
+    out: Optional[npt.NDArray[np.float64]] = None,
 ) -> SweepResult:
     """Runs the force step of :func:`forcectl.step_response` over many parameter values.
 
@@ -176,6 +177,13 @@ def sweep(
         propagates.
     interval : float
         Seconds between progress updates (and checks for Ctrl-C).
+    out : ndarray, optional
+        Where the traces go instead of a new array: ``float64``,
+        C-contiguous, ``runs × samples`` elements (the ``force`` of an
+        earlier sweep of the same size will do). Repeated sweeps then skip
+        allocating and faulting in fresh memory (80 MB for 10 000 runs of
+        1000 samples, as long as the simulation itself); the result's
+        ``force`` is a view of ``out``.
 
     Returns
     -------
@@ -186,6 +194,10 @@ def sweep(
     ConfigError
         A run's parameter breaks its rule; the message names it, its value and
         the run (in the flat order of the grid).
+    TypeError
+        ``out`` is not a ``float64`` ndarray.
+    ValueError
+        ``out`` is not C-contiguous or writeable, or has the wrong size.
     KeyboardInterrupt
         Ctrl-C during the sweep: the workers stop after their current batch.
     """
@@ -235,6 +247,16 @@ def sweep(
         if callback is not None:
             callback(done, total)
 
+    runs = int(np.prod(shape))
+    out2 = None
+    if out is not None:
+        if not isinstance(out, np.ndarray) or out.dtype != np.float64:
+            raise TypeError(f"out: expected a float64 ndarray, got {type(out).__name__}")
+        if not out.flags.c_contiguous:
+            raise ValueError("sweep: `out` must be C-contiguous (a reshape would copy and the traces be lost)")
+        if out.size % runs != 0 or out.size == 0:
+            raise ValueError(f"sweep: `out` has {out.size} elements, must be {runs} runs × samples")
+        out2 = out.reshape(runs, out.size // runs)
     raw = _forcectl.sweep_step(
         plant,
         duration=duration,
@@ -244,6 +266,7 @@ def sweep(
         metrics=metrics,
         progress=report if (bar is not None or callback is not None) else None,
         interval=interval,
+        out=out2,
         **flat,
     )
     return SweepResult({k: v for k, v in swept.items()} if grid else {}, shape, params, raw)
