@@ -2,9 +2,10 @@
 checks of crates/forcectl-log/tests/read_with_mcap.py), with the message
 counts the run's summary prints, and forcectl.read_log reads the same.
 
-Runs the ``forcectl`` binary of the Cargo build (``FORCECTL_BIN``, else
-``target/release/forcectl``, else ``target/debug/forcectl``); skipped when
-none is built (``scripts/test`` builds it before the Python step)."""
+Runs the ``forcectl`` binary of the Cargo build (``FORCECTL_BIN``, which
+``scripts/test`` sets to the binary its ``cargo test`` built; else the newer
+of ``target/release/forcectl`` and ``target/debug/forcectl``); skipped when
+none is built."""
 
 import importlib.util
 import os
@@ -21,9 +22,10 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 def _binary() -> Optional[pathlib.Path]:
     env = os.environ.get("FORCECTL_BIN")
-    candidates = [pathlib.Path(env)] if env else []
-    candidates += [ROOT / "target" / "release" / "forcectl", ROOT / "target" / "debug" / "forcectl"]
-    return next((p for p in candidates if p.is_file()), None)
+    if env:
+        return pathlib.Path(env)
+    built = [p for p in (ROOT / "target" / b / "forcectl" for b in ("release", "debug")) if p.is_file()]
+    return max(built, key=lambda p: p.stat().st_mtime, default=None)
 
 
 def _mcap_checker():  # type: ignore[no-untyped-def]
