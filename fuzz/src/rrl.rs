@@ -33,8 +33,6 @@
 //!    within the cell's limits; free-motion speeds SPEED × MAXSP; every
 //!    APPRO location taught; every UNTIL SIG input raised by the cell.
 
-use std::fmt::Write as _;
-
 use forcectl_cli::program::{
     Action, CellInfo, Command, Goal, Program, ProgramError, Target, Task, Until, check, parse,
 };
@@ -264,20 +262,14 @@ pub fn claims(text: &str) {
     }
 }
 
-/// The lines of `text` as `parse` counts them.
-fn lines(text: &str) -> Vec<&str> {
-    text.lines().collect()
-}
-
 /// Claim 2.
 fn points_into(e: &ProgramError, text: &str) {
-    let lines = lines(text);
+    let lines: Vec<&str> = text.lines().collect();
     assert!(e.line >= 1 && e.line <= lines.len() + 1, "{e}: line outside the {} lines of {text:?}", lines.len());
     let len = lines.get(e.line - 1).map_or(0, |l| l.chars().count());
     assert!(e.column >= 1 && e.column <= len + 1, "{e}: column outside the line's {len} characters in {text:?}");
     let shown = e.render("p.rrl", text);
-    let mut head = String::new();
-    let _ = write!(head, "p.rrl:{}:{}: ", e.line, e.column);
+    let head = format!("p.rrl:{}:{}: ", e.line, e.column);
     assert!(shown.starts_with(&head), "render does not start with {head:?}: {shown:?}");
     let caret = shown.lines().last().unwrap_or("");
     assert!(caret.ends_with('^'), "render has no caret: {shown:?}");
@@ -285,7 +277,7 @@ fn points_into(e: &ProgramError, text: &str) {
 
 /// Claim 3.
 fn in_range(p: &Program, text: &str) {
-    let lines = lines(text);
+    let lines: Vec<&str> = text.lines().collect();
     let mut last_line = 0;
     for s in &p.statements {
         assert!(s.line > last_line, "line {} after line {last_line}: one statement per line", s.line);
