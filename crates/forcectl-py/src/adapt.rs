@@ -70,7 +70,7 @@ fn estimator_new<const N: usize>(py: Python<'_>, a: &EstimatorArgs) -> PyResult<
 #[pyclass(module = "forcectl._forcectl", name = "StiffnessEstimator")]
 #[derive(Clone)]
 pub(crate) struct PyStiffnessEstimator {
-    inner: EstimatorAxes,
+    pub(crate) inner: EstimatorAxes,
 }
 
 #[pymethods]
@@ -252,7 +252,7 @@ fn gain_new<const N: usize>(
 #[pyclass(module = "forcectl._forcectl", name = "AdaptiveGain")]
 #[derive(Clone)]
 pub(crate) struct PyAdaptiveGain {
-    inner: GainAxes,
+    pub(crate) inner: GainAxes,
 }
 
 #[pymethods]

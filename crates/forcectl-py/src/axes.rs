@@ -6,6 +6,7 @@
 macro_rules! by_axes {
     ($name:ident, $block:ident) => {
         #[derive(Clone, Debug)]
+        #[allow(clippy::large_enum_variant, reason = "one value per Python object; boxing would only add an indirection")]
         pub(crate) enum $name {
             A1($block<f64, 1>),
             A2($block<f64, 2>),
@@ -13,6 +14,27 @@ macro_rules! by_axes {
             A4($block<f64, 4>),
             A5($block<f64, 5>),
             A6($block<f64, 6>),
+        }
+
+        impl $name {
+            /// The block, if it has `N` axes.
+            #[allow(dead_code)]
+            pub(crate) fn get<const N: usize>(&self) -> Option<&$block<f64, N>> {
+                on_axes!($name, self, b => (b as &dyn std::any::Any).downcast_ref::<$block<f64, N>>())
+            }
+
+            /// The axis count `N`.
+            #[allow(dead_code)]
+            pub(crate) fn axes(&self) -> usize {
+                match self {
+                    $name::A1(_) => 1,
+                    $name::A2(_) => 2,
+                    $name::A3(_) => 3,
+                    $name::A4(_) => 4,
+                    $name::A5(_) => 5,
+                    $name::A6(_) => 6,
+                }
+            }
         }
     };
 }

@@ -216,6 +216,29 @@ pub(crate) fn series<const N: usize>(
     }
 }
 
+/// A series input of block `block`: a constant (one value, or one per axis)
+/// repeated `samples` times, or one row per sample: as many as the leading
+/// series `leading` has.
+pub(crate) fn const_or_series<const N: usize>(
+    obj: &Bound<'_, PyAny>,
+    samples: usize,
+    block: &str,
+    name: &str,
+    leading: &str,
+) -> PyResult<Vec<SVector<f64, N>>> {
+    if let Ok(v) = floats(obj, name)
+        && (v.len() == 1 || (N > 1 && v.len() == N))
+    {
+        return Ok(vec![vector(&v); samples]);
+    }
+    let rows = series(obj, block, name)?;
+    if rows.len() != samples {
+        let rule = format!("must have {samples} samples, as `{leading}`");
+        return Err(errors::argument(obj.py(), block, name, rows.len() as f64, &rule));
+    }
+    Ok(rows)
+}
+
 /// A series of per-axis flags, like [`series`]; a single bool or a 1-D
 /// sequence of `N` flags applies to every sample.
 pub(crate) fn flag_series<const N: usize>(

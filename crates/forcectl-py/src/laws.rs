@@ -10,7 +10,7 @@ use pyo3::types::PyDict;
 
 use crate::axes::{by_axes, new_axes, on_axes};
 use crate::conv::{self, Floats};
-use crate::errors::{self, IntoPy};
+use crate::errors::IntoPy;
 
 by_axes!(PiAxes, IncrementalPi);
 by_axes!(OuterAxes, OuterLaw);
@@ -35,7 +35,7 @@ const PI: &str = "IncrementalPi";
 #[pyclass(module = "forcectl._forcectl", name = "IncrementalPi")]
 #[derive(Clone)]
 pub(crate) struct PyIncrementalPi {
-    inner: PiAxes,
+    pub(crate) inner: PiAxes,
 }
 
 fn pi_new<const N: usize>(
@@ -145,7 +145,7 @@ const OUTER: &str = "OuterLaw";
 #[pyclass(module = "forcectl._forcectl", name = "OuterLaw")]
 #[derive(Clone)]
 pub(crate) struct PyOuterLaw {
-    inner: OuterAxes,
+    pub(crate) inner: OuterAxes,
 }
 
 /// Gains and limits of an outer law as given from Python.
@@ -176,22 +176,6 @@ fn outer_new<const N: usize>(py: Python<'_>, a: &OuterArgs) -> PyResult<OuterLaw
     }
     cfg.transfer_time_constant = a.transfer_time_constant;
     OuterLaw::new(cfg).py_err(py)
-}
-
-/// A series input of an outer law: a constant (one value, or one per axis)
-/// repeated `samples` times, or one row per sample.
-fn outer_series<const N: usize>(obj: &Bound<'_, PyAny>, samples: usize, name: &str) -> PyResult<Vec<SVector<f64, N>>> {
-    if let Ok(v) = conv::floats(obj, name)
-        && (v.len() == 1 || (N > 1 && v.len() == N))
-    {
-        return Ok(vec![conv::vector(&v); samples]);
-    }
-    let rows = conv::series(obj, OUTER, name)?;
-    if rows.len() != samples {
-        let rule = format!("must have {samples} samples, as `force`");
-        return Err(errors::argument(obj.py(), OUTER, name, rows.len() as f64, &rule));
-    }
-    Ok(rows)
 }
 
 fn input<const N: usize>(
@@ -266,9 +250,9 @@ impl PyOuterLaw {
     ) -> PyResult<Bound<'py, PyAny>> {
         on_axes!(OuterAxes, &mut self.inner, law => {
             let f = conv::series(force, OUTER, "force")?;
-            let fr = outer_series(force_ref, f.len(), "force_ref")?;
+            let fr = conv::const_or_series(force_ref, f.len(), OUTER, "force_ref", "force")?;
             let v = match velocity {
-                Some(v) => outer_series(v, f.len(), "velocity")?,
+                Some(v) => conv::const_or_series(v, f.len(), OUTER, "velocity", "force")?,
                 None => vec![SVector::zeros(); f.len()],
             };
             let out: Vec<_> = (0..f.len())

@@ -12,6 +12,7 @@
 mod adapt;
 mod arm;
 mod axes;
+mod controller;
 mod conv;
 mod errors;
 mod filters;
@@ -35,6 +36,7 @@ fn _forcectl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<filters::PyStateVariableFilter>()?;
     m.add_class::<adapt::PyStiffnessEstimator>()?;
     m.add_class::<adapt::PyAdaptiveGain>()?;
+    m.add_class::<controller::PyForceController>()?;
     m.add_class::<log::PyLogWriter>()?;
     m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
     m.add_class::<sim::PyTfPlant>()?;

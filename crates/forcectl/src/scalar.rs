@@ -41,3 +41,35 @@ pub trait Scalar: RealField + Copy + Default + SubsetOf<f64> {
 }
 
 impl<T> Scalar for T where T: RealField + Copy + Default + SubsetOf<f64> {}
+
+/// Whether every value is finite, without a branch per value: `x − x` is
+/// zero for a finite `x` and NaN for an infinite or NaN one, so the sum of
+/// the differences is zero exactly when all are finite. On a vector this is
+/// a handful of subtractions and additions instead of one compare-and-branch
+/// per entry.
+#[inline(always)]
+#[allow(clippy::eq_op, reason = "`x - x` is the finiteness test: NaN unless `x` is finite")]
+pub(crate) fn all_finite<'a, T: Scalar>(values: impl IntoIterator<Item = &'a T>) -> bool {
+    values.into_iter().fold(T::zero(), |sum, &x| sum + (x - x)) == T::zero()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    #[test]
+    fn all_finite_is_false_exactly_when_one_value_is_not_finite() {
+        let finite = [0.0, -0.0, 1.0, -3.5, f64::MAX, -f64::MAX, f64::MIN_POSITIVE, 5e-324];
+        assert!(all_finite(&finite));
+        assert!(all_finite(&[] as &[f64]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            for i in 0..finite.len() {
+                let mut v = finite;
+                v[i] = bad;
+                assert!(!all_finite(&v), "{v:?}");
+            }
+        }
+        assert!(all_finite(&[f32::MAX, -f32::MAX, 1e-45]));
+        assert!(!all_finite(&[1.0, f32::NAN]));
+    }
+}

@@ -5,7 +5,7 @@
 //! The hand-computed sequences of every law are in `law_sequences.rs`, the
 //! property tests over arbitrary inputs in `law_props.rs`.
 
-use forcectl::law::DEFAULT_TRANSFER_TIME_CONSTANT;
+use forcectl::law::{AdaptableGain, DEFAULT_TRANSFER_TIME_CONSTANT};
 use forcectl::{
     ConfigError, IncrementalPi, IncrementalPiConfig, Interval, Limiter, OuterGains, OuterInput, OuterLaw,
     OuterLawConfig, OutputLimits, Rule, Saturation,
@@ -436,6 +436,61 @@ fn refused_gains_leave_the_law_unchanged() {
     assert_eq!(law.gains(), twin.gains());
     for k in 5..10 {
         assert_eq!(law.step(&ramp(k)), twin.step(&ramp(k)));
+    }
+}
+
+#[test]
+fn loop_gain_retuning_scales_the_force_error_gains_bumplessly() {
+    // The adaptive gain retunes K_p every tick; K_d and K_i follow in the
+    // ratios of the configured gains, K_v and K_ff stay. Axis 0 retunes;
+    // axis 1 is offered a NaN, axis 2 has K_p = 0: both keep their gains.
+    let period = 0.01;
+    let g = OuterGains {
+        kp: Vector3::new(0.004, 0.004, 0.0),
+        kd: Vector3::new(0.0002, 0.0002, 0.0002),
+        ki: Vector3::new(0.03, 0.03, 0.03),
+        kv: Vector3::new(0.5, 0.5, 0.5),
+        kff: Vector3::new(0.001, 0.001, 0.001),
+    };
+    let x = |k: usize| {
+        let r = ramp(k);
+        OuterInput {
+            force_ref: Vector3::repeat(r.force_ref[0]),
+            force: Vector3::repeat(r.force[0]),
+            velocity: Vector3::repeat(r.velocity[0]),
+        }
+    };
+    let mut law = OuterLaw::<f64, 3>::new(OuterLawConfig::with_gains(g, wide(period))).unwrap();
+    for k in 0..10 {
+        law.step(&x(k));
+    }
+    let u9 = *law.output();
+    let mut twin = law;
+    // Retuned twice, as on consecutive adapted ticks: the ratios are those
+    // of the configured gains, not of the previous retune.
+    AdaptableGain::set_loop_gain(&mut law, &Vector3::new(0.0061, 0.0061, 0.0061));
+    AdaptableGain::set_loop_gain(&mut law, &Vector3::new(0.01, f64::NAN, 0.01));
+    assert_eq!(*law.output(), u9, "the retuning itself must not move the output");
+    let new = *law.gains();
+    assert_eq!(new.kp, Vector3::new(0.01, 0.0061, 0.0));
+    assert!(close(new.kd[0], 0.0005, 1e-18) && close(new.ki[0], 0.075, 1e-15), "{new:?}");
+    assert!(close(new.kd[1], 0.0002 * 0.0061 / 0.004, 1e-18) && close(new.ki[1], 0.03 * 0.0061 / 0.004, 1e-15));
+    assert_eq!((new.kd[2], new.ki[2]), (0.0002, 0.03));
+    assert_eq!((new.kv, new.kff), (g.kv, g.kff));
+    // The next output is the bumpless one of the retuned gains on axis 0, and
+    // the same as a `set_gains` to them would give, step after step.
+    let to = gains1(new.kp[0], new.kd[0], new.ki[0], 0.5, 0.001);
+    let r = |k| ramp(k);
+    let e10 = r(10).force_ref[0] - r(10).force[0];
+    let expected =
+        u9[0] + terms(&to, period, &r(10), &r(9)) - terms(&to, period, &r(9), &r(8)) + to.ki[0] * period * e10;
+    twin.set_gains(&new).unwrap();
+    for k in 10..30 {
+        let (u, w) = (law.step(&x(k)), twin.step(&x(k)));
+        if k == 10 {
+            assert!(close(u[0], expected, 1e-12), "{} vs {expected}", u[0]);
+        }
+        assert!((u - w).amax() < 1e-12, "step {k}: {u} vs {w}");
     }
 }
 

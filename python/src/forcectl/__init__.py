@@ -1,7 +1,7 @@
 """forcectl: force control for robots that only take position or velocity commands.
 
 The Python face of the Rust crates: the core's blocks (force laws, filters,
-stiffness estimation and adaptive gain), the simulator's plants (seed 2's elastic-joint UR3 among them), scenarios
+stiffness estimation and adaptive gain) and the composed controller tick, the simulator's plants (seed 2's elastic-joint UR3 among them), scenarios
 (seed 1's fixed against adaptive gain, seed 2's experiments in :mod:`forcectl.seed2`),
 design tools and metrics, batched parameter sweeps, and the MCAP run logs.
 Every computation is the Rust one; this package converts data and draws.
@@ -17,6 +17,7 @@ from ._forcectl import (
     DesignError,
     ElasticArm,
     ForcectlError,
+    ForceController,
     ForceLoop,
     IncrementalPi,
     JointPlant,
@@ -47,6 +48,7 @@ __all__ = [
     "ConfigError",
     "DesignError",
     "ElasticArm",
+    "ForceController",
     "ForceLoop",
     "ForcectlError",
     "Frame",

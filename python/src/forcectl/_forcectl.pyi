@@ -14,6 +14,8 @@ from typing import Any, Callable, Dict, List, Optional, Tuple, Union, final
 import numpy as np
 import numpy.typing as npt
 
+from ._frame import Frame
+
 _FloatArray = npt.NDArray[np.float64]
 _ComplexArray = npt.NDArray[np.complex128]
 _ArrayLike = Union[float, npt.ArrayLike]
@@ -24,6 +26,7 @@ __all__ = [
     "ConfigError",
     "DesignError",
     "ElasticArm",
+    "ForceController",
     "ForceLoop",
     "ForcectlError",
     "IncrementalPi",
@@ -405,6 +408,140 @@ class AdaptiveGain:
     def gain(self) -> _FloatArray: ...
     @property
     def saturated(self) -> List[bool]: ...
+
+@final
+class ForceController:
+    """One main tick of a position-based force controller (seed 1 §2–3,
+    seed 2 Fig. 1), on 1 to 6 task axes with one sensor channel per axis:
+
+    raw sensor → conditioning (bias, tool gravity, deadband, saturation,
+    faults) → FSEL routing → the force law (optionally behind the adaptive
+    gain ``K_f = K_0 / K̂_se``) → ``y_d = S x_f + (I − S) x_p`` (seed 1
+    eq. 1) → guard (speed on force axes, deviation on position axes, force
+    stop) → command.
+
+    A faulted sensor sample never reaches the law: the tick holds the last
+    command and :attr:`fault` says why.
+
+    Parameters
+    ----------
+    law : IncrementalPi or OuterLaw
+        The force law (copied, with its state); its axis count is the
+        controller's, its period the guard's.
+    range : float or array_like
+        Sensor range per channel, N (or N m), > 0: a reading beyond it is a fault.
+    max_speed : float or array_like
+        Largest command speed on force axes, units of the law's output per s, > 0.
+    max_deviation : float or array_like
+        Largest ``|command − path|`` on position axes, > 0.
+    estimator, gain : StiffnessEstimator and AdaptiveGain, optional
+        Both, for the adaptive gain of seed 1 §2.3 (their configurations are
+        used; the estimator's arming is kept).
+    selection : sequence of int, optional
+        FSEL per axis: 0 position controlled, ``±c`` force controlled on
+        sensor channel ``c`` (1-based, the sign reverses it). Default: axis
+        ``i`` on channel ``i + 1``.
+    saturation : float or array_like, optional
+        Readings are clipped to ``±saturation``, N, <= range. Default: ``range``.
+    deadband : float or array_like
+        Readings within ``±deadband`` read zero, N, >= 0.
+    bias : float or array_like
+        Subtracted from the raw reading, N.
+    stuck_samples : int
+        This many identical readings in a row are a fault (0: off, else >= 2).
+    max_force : float or array_like, optional
+        Force stop, N, > 0 (latched; :meth:`clear_fault`). Default: ``saturation``.
+    contact_threshold : float or array_like
+        A force axis is in contact while ``|f|`` exceeds it, N (seed 2: 1 N).
+
+    Raises
+    ------
+    ConfigError
+        A value breaks its rule; the message names the block, field, axis and value.
+    TypeError
+        ``law`` is not a force law, or only one of ``estimator`` and ``gain`` is given.
+    """
+
+    def __new__(cls,
+        law: Union[IncrementalPi, OuterLaw],
+        *,
+        range: _ArrayLike,
+        max_speed: _ArrayLike,
+        max_deviation: _ArrayLike,
+        estimator: Optional[StiffnessEstimator] = None,
+        gain: Optional[AdaptiveGain] = None,
+        selection: Optional[List[int]] = None,
+        saturation: Optional[_ArrayLike] = None,
+        deadband: _ArrayLike = ...,
+        bias: _ArrayLike = ...,
+        stuck_samples: int = 0,
+        max_force: Optional[_ArrayLike] = None,
+        contact_threshold: _ArrayLike = ...,
+    ) -> "ForceController": ...
+    def step(
+        self,
+        raw: _ArrayLike,
+        force_ref: _ArrayLike,
+        *,
+        path: _ArrayLike = ...,
+        position: _ArrayLike = ...,
+        velocity: _ArrayLike = ...,
+        gravity: _ArrayLike = ...,
+    ) -> _FloatArray:
+        """One tick: the raw sensor reading (N), the force reference (N), the
+        path ``x_p``, the measured position and velocity, and the tool's
+        gravity wrench on the sensor. Returns the command ``y_d``."""
+    def run(
+        self,
+        raw: npt.ArrayLike,
+        force_ref: _ArrayLike,
+        *,
+        path: Optional[npt.ArrayLike] = None,
+        position: Optional[npt.ArrayLike] = None,
+        velocity: Optional[npt.ArrayLike] = None,
+        gravity: Optional[npt.ArrayLike] = None,
+    ) -> Frame:
+        """Steps through a series (one row of ``raw`` per tick; the others a
+        constant or one row per tick). Returns ``command``, ``force``,
+        ``contact`` (bool) and ``fault`` (the message, or None) per tick."""
+    def engage(
+        self,
+        command: _ArrayLike,
+        raw: _ArrayLike,
+        force_ref: _ArrayLike,
+        *,
+        path: _ArrayLike = ...,
+        position: _ArrayLike = ...,
+        velocity: _ArrayLike = ...,
+        gravity: _ArrayLike = ...,
+    ) -> None:
+        """Takes over the robot's current ``command`` without a step: the law
+        continues from it bumplessly and the guard holds it."""
+    def clear_fault(self) -> None:
+        """Clears a latched force stop."""
+    @property
+    def axes(self) -> int: ...
+    @property
+    def command(self) -> _FloatArray:
+        """The last command (held through faults)."""
+    @property
+    def fault(self) -> Optional[str]:
+        """The last tick's fault, or None."""
+    @property
+    def force(self) -> _FloatArray:
+        """The last tick's conditioned force routed to each axis, N (zero on position axes)."""
+    @property
+    def contact(self) -> List[bool]:
+        """Which force axes were in contact at the last tick."""
+    @property
+    def loop_gain(self) -> _FloatArray:
+        """The law's loop gain in use: ``K_f`` of eq. 9 or ``K_p`` of a Table 1 law (adapted, with the adaptive gain)."""
+    @property
+    def estimate(self) -> Optional[_FloatArray]:
+        """The stiffness estimate ``K̂_se``, N/rad (None without the adaptive gain)."""
+    @property
+    def selection(self) -> List[int]:
+        """FSEL per axis."""
 
 @final
 class LogWriter:

@@ -125,7 +125,7 @@ impl<T: Scalar, const N: usize> StiffnessEstimatorConfig<T, N> {
 ///
 /// ```text
 /// dF_f = K_se dx_f          (regressor φ = dx_f, output y = dF_f)
-/// ε = y - K̂ φ,   K̂ ← K̂ + P φ ε / (λ + φ² P),   P ← P / (λ + φ² P)
+/// ε = y - K̂ φ,   P ← P / (λ + φ² P),   K̂ ← K̂ + P φ ε   (the new P)
 /// ```
 ///
 /// so the contact position never has to be known. `F` is the contact force,
@@ -257,9 +257,10 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
                 if l.finite() { clamp(l, lambda_min, T::one()) } else { lambda_min }
             }
         };
+        // `P φ / (λ + φ² P)` is the new covariance times φ: one division.
         let denom = lambda + php;
-        let theta_new = theta + p * phi * eps / denom;
         let p_new = p / denom;
+        let theta_new = theta + p_new * phi * eps;
         if !(eps.finite() && denom.finite() && theta_new.finite() && p_new.finite()) {
             return false;
         }

@@ -6,6 +6,7 @@ use super::limits::{Limiter, OutputLimits, Saturation};
 use super::{big, clamp_abs};
 use crate::Scalar;
 use crate::error::{ConfigError, Interval, Rule};
+use crate::scalar::all_finite;
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("IncrementalPi");
@@ -106,7 +107,7 @@ impl<T: Scalar, const N: usize> IncrementalPi<T, N> {
         // and no product overflows. Otherwise the guarded loop redoes the
         // step axis by axis.
         let inc = self.gain.component_mul(error) - self.gain_xi.component_mul(&self.e_prev);
-        if !inc.iter().fold(true, |ok, x| ok & x.finite()) {
+        if !all_finite(inc.iter()) {
             return self.step_guarded(error);
         }
         for i in 0..N {

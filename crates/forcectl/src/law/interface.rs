@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 
-use super::{IncrementalPi, OuterGains, OuterInput, OuterLaw};
+use super::{IncrementalPi, OuterInput, OuterLaw};
 use crate::Scalar;
 
 /// What a force law sees on one main tick, per task axis.
@@ -118,33 +118,16 @@ impl<T: Scalar, const N: usize> ForceLaw<T, N> for OuterLaw<T, N> {
 /// scales the whole PI of eq. 9, so the law's zeros stay where they were;
 /// the velocity damping `K_v` and the feed-forward `K_ff` do not multiply
 /// the force error and are kept. An axis with `K_p = 0` keeps its gains.
-/// The change goes through [`OuterLaw::set_gains`], hence is bumpless.
+/// The change is bumpless, as through [`OuterLaw::set_gains`]; the ratios
+/// `K_d / K_p` and `K_i / K_p` are those of the gains last set.
 impl<T: Scalar, const N: usize> AdaptableGain<T, N> for OuterLaw<T, N> {
     #[inline]
     fn loop_gain(&self) -> SVector<T, N> {
         self.gains().kp
     }
 
+    #[inline]
     fn set_loop_gain(&mut self, gain: &SVector<T, N>) {
-        let old = *self.gains();
-        if *gain == old.kp {
-            return;
-        }
-        let mut new: OuterGains<T, N> = old;
-        for i in 0..N {
-            let (k, kp) = (gain[i], old.kp[i]);
-            if k.finite() && k > T::zero() && kp > T::zero() {
-                let scale = k / kp;
-                let (kd, ki) = (old.kd[i] * scale, old.ki[i] * scale);
-                if scale.finite() && kd.finite() && ki.finite() {
-                    new.kp[i] = k;
-                    new.kd[i] = kd;
-                    new.ki[i] = ki;
-                }
-            }
-        }
-        // Every gain is finite and non-negative: the old ones were checked,
-        // and each new kp, kd, ki is finite and a positive multiple of one.
-        self.apply_gains(&new);
+        self.scale_loop_gain(gain);
     }
 }

@@ -6,6 +6,7 @@ use super::limits::{Limiter, OutputLimits, Saturation};
 use super::{big, clamp_abs};
 use crate::Scalar;
 use crate::error::{ConfigError, Rule};
+use crate::scalar::all_finite;
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("OuterLaw");
@@ -142,21 +143,7 @@ struct Coefficients<T: Scalar, const N: usize> {
 
 impl<T: Scalar, const N: usize> Coefficients<T, N> {
     fn new(g: &OuterGains<T, N>, period: T, inv_period: T) -> Self {
-        // `K_d / T` and `K_i T` overflow for absurd gains, and `1/T` for a
-        // subnormal period; an infinite coefficient times a zero error (and
-        // `0 · inf` itself) would be NaN. So a zero gain gives a zero
-        // coefficient and the others are kept within `±big`, like every
-        // term of the step.
-        let b = big::<T>();
-        let scaled = |k: &SVector<T, N>, f: T| {
-            k.map(|k| {
-                if k == T::zero() {
-                    return T::zero();
-                }
-                let x = k * f; // k > 0 and f > 0: `x` is >= 0 or +inf, never NaN
-                if x > b { b } else { x }
-            })
-        };
+        let scaled = |k: &SVector<T, N>, f: T| k.map(|k| scaled(k, f));
         Self { kp: g.kp, kd_t: scaled(&g.kd, inv_period), ki_t: scaled(&g.ki, period), kv: g.kv, kff: g.kff }
     }
 
@@ -167,10 +154,30 @@ impl<T: Scalar, const N: usize> Coefficients<T, N> {
     /// clamped to `±big` first, which gives a finite sum of the right sign.
     #[inline(always)]
     fn terms(&self, i: usize, e: T, de: T, v: T, fd: T) -> T {
-        let k = [self.kp[i], self.kd_t[i], self.kv[i], self.kff[i]];
-        let s = k[0] * e + k[1] * de - k[2] * v + k[3] * fd;
-        if s.finite() { s } else { terms_clamped(k, e, de, v, fd) }
+        let (kp, kd_t, kv, kff) = (self.kp[i], self.kd_t[i], self.kv[i], self.kff[i]);
+        let s = kp * e + kd_t * de - kv * v + kff * fd;
+        if s.finite() { s } else { terms_clamped([kp, kd_t, kv, kff], e, de, v, fd) }
     }
+}
+
+/// The coefficient `k f` of a gain `k >= 0` with the period or its inverse
+/// `f > 0`. `K_d / T` and `K_i T` overflow for absurd gains, and `1/T` for a
+/// subnormal period; an infinite coefficient times a zero error (and
+/// `0 · inf` itself) would be NaN. So a zero gain gives a zero coefficient
+/// and the others are kept within `big`, like every term of the step.
+#[inline(always)]
+fn scaled<T: Scalar>(k: T, f: T) -> T {
+    if k == T::zero() {
+        return T::zero();
+    }
+    let (x, b) = (k * f, big::<T>()); // k > 0 and f > 0: `x` is >= 0 or +inf, never NaN
+    if x > b { b } else { x }
+}
+
+/// `K_d / K_p` and `K_i / K_p` per axis, zero where `K_p = 0`.
+fn ratios_to_kp<T: Scalar, const N: usize>(g: &OuterGains<T, N>) -> [SVector<T, N>; 2] {
+    let per_kp = |k: &SVector<T, N>| k.zip_map(&g.kp, |k, kp| if kp > T::zero() { k / kp } else { T::zero() });
+    [per_kp(&g.kd), per_kp(&g.ki)]
 }
 
 /// [`Coefficients::terms`] with every product clamped to `±big`, given the
@@ -307,6 +314,9 @@ fn conditional_integral<T: Scalar>(s: Saturation, fit: T, i_old: T, i_new: T) ->
 #[derive(Clone, Copy, Debug)]
 pub struct OuterLaw<T: Scalar, const N: usize> {
     gains: OuterGains<T, N>,
+    /// `[K_d / K_p, K_i / K_p]` of the gains last set by `new` or
+    /// `set_gains`: the adaptive retuning keeps them.
+    per_kp: [SVector<T, N>; 2],
     c: Coefficients<T, N>,
     period: T,
     inv_period: T,
@@ -342,6 +352,7 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
         let z = SVector::zeros();
         Ok(Self {
             gains: cfg.gains,
+            per_kp: ratios_to_kp(&cfg.gains),
             c: Coefficients::new(&cfg.gains, period, inv_period),
             period,
             inv_period,
@@ -417,16 +428,45 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
         Ok(())
     }
 
-    /// [`set_gains`](Self::set_gains) without the check, for callers that
-    /// have proven every gain finite and `>= 0` (the adaptive retuning of
-    /// [`AdaptableGain`](super::AdaptableGain), on every adapted tick).
-    pub(super) fn apply_gains(&mut self, gains: &OuterGains<T, N>) {
+    fn apply_gains(&mut self, gains: &OuterGains<T, N>) {
         self.gains = *gains;
+        self.per_kp = ratios_to_kp(gains);
         self.c = Coefficients::new(gains, self.period, self.inv_period);
         for i in 0..N {
-            let v = self.c.terms(i, self.e_prev[i], self.de_prev[i], self.v_prev[i], self.fd_prev[i]);
-            self.absorb(i, self.limiter.output()[i], v);
+            self.absorb_last(i);
         }
+    }
+
+    /// The retuning of the adaptive gain ([`AdaptableGain`](super::AdaptableGain)),
+    /// on every adapted tick: sets `K_p` of each axis to `gain[i]` and scales
+    /// `K_d` and `K_i` with it, keeping their ratios to `K_p` from the last
+    /// [`new`](Self::new) or [`set_gains`](Self::set_gains), bumplessly as
+    /// `set_gains` would. An axis keeps its gains and state when `gain[i]`
+    /// is its `K_p` already or not finite and positive, when its `K_p` is
+    /// zero, or when a scaled gain would overflow, so every gain stays
+    /// finite and `>= 0` without the check of `set_gains`.
+    pub(super) fn scale_loop_gain(&mut self, gain: &SVector<T, N>) {
+        let [kd_per_kp, ki_per_kp] = self.per_kp;
+        for i in 0..N {
+            let k = gain[i];
+            let (kd, ki) = (k * kd_per_kp[i], k * ki_per_kp[i]);
+            let kp = self.gains.kp[i];
+            if k == kp || !(k > T::zero() && kp > T::zero() && all_finite([&k, &kd, &ki])) {
+                continue;
+            }
+            (self.gains.kp[i], self.gains.kd[i], self.gains.ki[i]) = (k, kd, ki);
+            (self.c.kp[i], self.c.kd_t[i], self.c.ki_t[i]) = (k, scaled(kd, self.inv_period), scaled(ki, self.period));
+            self.absorb_last(i);
+        }
+    }
+
+    /// The bumpless hand-over of axis `i` to new coefficients: the integral
+    /// term and offset that make them command the last output `u(k-1)` from
+    /// the last step's signals.
+    #[inline(always)]
+    fn absorb_last(&mut self, i: usize) {
+        let v = self.c.terms(i, self.e_prev[i], self.de_prev[i], self.v_prev[i], self.fd_prev[i]);
+        self.absorb(i, self.limiter.output()[i], v);
     }
 
     /// Engages the law on the robot's current command `command` (units of

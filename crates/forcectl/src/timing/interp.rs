@@ -5,6 +5,7 @@ use nalgebra::SVector;
 
 use crate::Scalar;
 use crate::error::ConfigError;
+use crate::scalar::all_finite;
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("Interpolator");
@@ -105,6 +106,13 @@ impl Default for InterpolatorConfig {
 ///   asked it to be instead of extrapolating; velocity jumps to zero there, the
 ///   one place the output is not C1.
 ///
+/// The cubic is stored in the power basis when the segment starts,
+/// `q(u) = q_0 + u (c_1 + u (c_2 + u c_3))` with `c_1 = T v_0`,
+/// `c_2 = 3 (q_1 - q_0) - 2 T v_0 - T v_1` and
+/// `c_3 = 2 (q_0 - q_1) + T v_0 + T v_1`, so that an evaluation is three
+/// multiply-adds per axis for the position and two for the velocity
+/// `v(u) = (c_1 + u (2 c_2 + 3 u c_3)) / T`.
+///
 /// Non-finite inputs never reach the state: a non-finite knot position repeats
 /// that axis's previous knot, a non-finite velocity (supplied or estimated)
 /// counts as zero. If the cubic overflows (set-points near the float range)
@@ -131,11 +139,15 @@ pub struct Interpolator<T: Scalar, const N: usize> {
     period: T,
     /// `1 / T` in 1/s.
     rate: T,
+    /// `1 / period_ns`, for the segment fraction `u`.
+    inv_period: T,
     velocity: KnotVelocity,
     /// Start time of the current segment.
     t0: u64,
     start: SetPoint<T, N>,
     end: SetPoint<T, N>,
+    /// The current segment's `[c_1, c_2, c_3]` (see the type's documentation).
+    cubic: [SVector<T, N>; 3],
     /// The last knot positions, newest first (`knots[0]` is `end.position`).
     knots: [SVector<T, N>; 4],
 }
@@ -150,10 +162,12 @@ impl<T: Scalar, const N: usize> Interpolator<T, N> {
             period_ns: cfg.period_ns,
             period: T::of(secs),
             rate: T::of(1.0 / secs),
+            inv_period: T::of(1.0 / cfg.period_ns as f64),
             velocity: cfg.velocity,
             t0: 0,
             start: rest,
             end: rest,
+            cubic: [SVector::zeros(); 3],
             knots: [SVector::zeros(); 4],
         })
     }
@@ -167,6 +181,7 @@ impl<T: Scalar, const N: usize> Interpolator<T, N> {
         self.t0 = t_ns;
         self.start = SetPoint::at_rest(q);
         self.end = self.start;
+        self.cubic = [SVector::zeros(); 3];
     }
 
     /// Starts a new segment at time `t_ns`, from the current set-point to
@@ -194,6 +209,9 @@ impl<T: Scalar, const N: usize> Interpolator<T, N> {
         self.t0 = t_ns;
         self.start = now;
         self.end = SetPoint::new(q, v);
+        let (a, b) = (now.velocity * self.period, v * self.period);
+        let step = q - now.position;
+        self.cubic = [a, step * T::of(3.0) - a * T::of(2.0) - b, a + b - step * T::of(2.0)];
     }
 
     /// The set-point at time `t_ns` (any time; see the type's documentation
@@ -210,8 +228,15 @@ impl<T: Scalar, const N: usize> Interpolator<T, N> {
         if dt > self.period_ns {
             return SetPoint::at_rest(self.end.position);
         }
-        // 0 < dt < period: only this difference becomes a scalar.
-        let u = T::of(dt as f64 / self.period_ns as f64);
+        // 0 < dt < period: only this difference becomes a scalar, in the
+        // scalar type (no double-precision arithmetic on a single-precision
+        // FPU), from a `u32` when it fits: a hardware conversion there, for
+        // every period up to 4.29 s.
+        let dt = match u32::try_from(dt) {
+            Ok(dt) => T::from_u32(dt),
+            Err(_) => T::from_u64(dt),
+        };
+        let u = dt.unwrap_or_else(T::zero) * self.inv_period;
         self.hermite(u)
     }
 
@@ -260,22 +285,14 @@ impl<T: Scalar, const N: usize> Interpolator<T, N> {
 
     fn hermite(&self, u: T) -> SetPoint<T, N> {
         let one = T::one();
-        let (two, three, four, six) = (T::of(2.0), T::of(3.0), T::of(4.0), T::of(6.0));
-        let (u2, u3) = (u * u, u * u * u);
-        let h00 = two * u3 - three * u2 + one;
-        let h10 = u3 - two * u2 + u;
-        let h01 = three * u2 - two * u3;
-        let h11 = u3 - u2;
-        let d00 = six * u2 - six * u; // d h00 / du = -d h01 / du
-        let d10 = three * u2 - four * u + one;
-        let d11 = three * u2 - two * u;
+        let [c1, c2, c3] = &self.cubic;
         let (s, e) = (&self.start, &self.end);
         // Whole vectors first, the same operations in the same order on every
         // axis, so that the compiler can use vector instructions; the rare
         // overflow is repaired afterwards, axis by axis.
-        let mut q = s.position * h00 + e.position * h01 + (s.velocity * h10 + e.velocity * h11) * self.period;
-        let mut v = (s.position - e.position) * d00 * self.rate + s.velocity * d10 + e.velocity * d11;
-        if !q.iter().chain(v.iter()).fold(true, |ok, x| ok & x.finite()) {
+        let mut q = s.position + (c1 + (c2 + c3 * u) * u) * u;
+        let mut v = (c1 + (c2 * T::of(2.0) + c3 * (T::of(3.0) * u)) * u) * self.rate;
+        if !all_finite(q.iter().chain(v.iter())) {
             for i in 0..N {
                 let (q0, q1) = (s.position[i], e.position[i]);
                 if !q[i].finite() {
