@@ -19,6 +19,7 @@ mod filters;
 mod laws;
 mod log;
 mod model;
+mod phase;
 mod seed2;
 mod sim;
 mod stiffness;
@@ -37,6 +38,7 @@ fn _forcectl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<adapt::PyStiffnessEstimator>()?;
     m.add_class::<adapt::PyAdaptiveGain>()?;
     m.add_class::<controller::PyForceController>()?;
+    m.add_class::<phase::PyPhaseMachine>()?;
     m.add_class::<log::PyLogWriter>()?;
     m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
     m.add_class::<sim::PyTfPlant>()?;

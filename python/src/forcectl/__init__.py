@@ -1,7 +1,8 @@
 """forcectl: force control for robots that only take position or velocity commands.
 
 The Python face of the Rust crates: the core's blocks (force laws, filters,
-stiffness estimation and adaptive gain) and the composed controller tick, the simulator's plants (seed 2's elastic-joint UR3 among them), scenarios
+stiffness estimation and adaptive gain), the composed controller tick and
+the task-phase machine, the simulator's plants (seed 2's elastic-joint UR3 among them), scenarios
 (seed 1's fixed against adaptive gain, seed 2's experiments in :mod:`forcectl.seed2`),
 design tools and metrics, batched parameter sweeps, and the MCAP run logs.
 Every computation is the Rust one; this package converts data and draws.
@@ -26,6 +27,7 @@ from ._forcectl import (
     LowPass,
     ModelError,
     OuterLaw,
+    PhaseMachine,
     SplitJoint,
     StateVariableFilter,
     StiffnessEstimator,
@@ -60,6 +62,7 @@ __all__ = [
     "LowPass",
     "ModelError",
     "OuterLaw",
+    "PhaseMachine",
     "Runs",
     "SplitJoint",
     "StateVariableFilter",

@@ -9,7 +9,7 @@ arrays. Units: N, rad (or m), s; gains in output units per newton.
 
 import os
 from types import TracebackType
-from typing import Any, Callable, Dict, List, Optional, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -36,6 +36,7 @@ __all__ = [
     "ModelError",
     "LowPass",
     "OuterLaw",
+    "PhaseMachine",
     "SplitJoint",
     "StateVariableFilter",
     "StiffnessEstimator",
@@ -542,6 +543,94 @@ class ForceController:
     @property
     def selection(self) -> List[int]:
         """FSEL per axis."""
+
+@final
+class PhaseMachine:
+    """The task-phase state machine of one contact normal (seed 2 §3, §5.3,
+    Fig. 5; seed 1 Fig. 8): ``idle → approach → impact → tracking``, with
+    ``lost`` (contact lost: re-approach, law frozen), ``depart`` and ``done``.
+
+    Each tick reads the measured normal force and the force reference and
+    tells the task what to do along the normal: the law's gain scale (0:
+    freeze the law), the velocity command while the law is not in charge,
+    and whether the path along the free axes may advance.
+
+    Parameters
+    ----------
+    period : float
+        The main tick, s, > 0.
+    approach_speed : float
+        Speed towards the surface in ``approach``, m/s, > 0.
+    depart_distance : float
+        Distance moved away in ``depart``, m, > 0 (seed 1 Fig. 8: 0.01).
+    contact_threshold : float, optional
+        Contact when ``|F|`` exceeds it, N (seed 2 §5.3: 1 N, the default).
+    loss_threshold : float, optional
+        Contact is lost when ``|F|`` stays below it, N, < contact_threshold (default 0.5).
+    loss_ticks : int, optional
+        Ticks below ``loss_threshold`` in a row that make a loss, >= 1 (default 3).
+    reach_band : float, optional
+        Impact ends when ``F >= f_d - reach_band``, N (default 0).
+    impact_gain_scale : float, optional
+        The law's gain scale during impact, in (0, 1] (default 0.5).
+    reapproach_speed : float, optional
+        Speed towards the surface in ``lost``, m/s, <= approach_speed (default half of it).
+    depart_speed : float, optional
+        m/s, > 0 (default ``approach_speed``).
+
+    Raises
+    ------
+    ConfigError
+        A value breaks its rule; the message names the field and the value.
+    """
+
+    def __new__(cls,
+        period: float,
+        approach_speed: float,
+        depart_distance: float,
+        *,
+        contact_threshold: Optional[float] = None,
+        loss_threshold: Optional[float] = None,
+        loss_ticks: Optional[int] = None,
+        reach_band: Optional[float] = None,
+        impact_gain_scale: Optional[float] = None,
+        reapproach_speed: Optional[float] = None,
+        depart_speed: Optional[float] = None,
+    ) -> "PhaseMachine": ...
+    def step(self, force: float, force_ref: float = 0.0, command: Optional[str] = None) -> str:
+        """One tick with the normal force (N, positive pressing), the force
+        reference and the task's command (``'approach'``, ``'depart'``,
+        ``'abort'`` or None). Returns the phase from this tick on."""
+    def run(
+        self,
+        force: Sequence[float],
+        force_ref: Union[float, Sequence[float], None] = None,
+        commands: Optional[Sequence[Optional[str]]] = None,
+    ) -> Frame:
+        """Steps through a series. Returns per tick ``phase``, ``gain_scale``,
+        ``velocity``, ``path_may_advance``, and ``event``, ``fault`` and
+        ``rejected`` (a message, or None)."""
+    @property
+    def phase(self) -> str: ...
+    @property
+    def event(self) -> Optional[str]:
+        """The last tick's phase change, e.g. ``'approach -> impact (contact force above threshold)'``."""
+    @property
+    def gain_scale(self) -> float:
+        """The last tick's scale of the law's gains; 0 means freeze the law."""
+    @property
+    def velocity(self) -> float:
+        """The last tick's velocity command along the normal, m/s, positive into the surface."""
+    @property
+    def path_may_advance(self) -> bool: ...
+    @property
+    def fault(self) -> Optional[str]: ...
+    @property
+    def rejected(self) -> Optional[str]:
+        """A command of the last tick that was not carried out."""
+    @property
+    def depart_ticks(self) -> int:
+        """Ticks a depart takes."""
 
 @final
 class LogWriter:
