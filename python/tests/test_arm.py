@@ -1,5 +1,7 @@
 """Seed 2's elastic-joint UR3 (eq. 1–2) from Python: closed-form steady states."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -67,3 +69,27 @@ def test_elastic_arm_refuses_bad_arguments() -> None:
         forcectl.ElasticArm().step("torque")  # type: ignore[arg-type]
     with pytest.raises(TypeError):
         forcectl.ElasticArm(stiffness=1.0)  # type: ignore[call-arg]
+
+
+def test_the_built_in_ur3_and_a_parameter_file_in_its_place(tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # The UR3 of models/ is built into the module: it loads from any working
+    # directory. A parameter file given alone replaces only the parameters.
+    monkeypatch.chdir(tmp_path)
+    built_in = forcectl.ElasticArm()
+    np.testing.assert_array_equal(built_in.stiffness, [13323.0, 13323.0, 4412.0, 2729.0, 2729.0, 2729.0])
+    root = pathlib.Path(__file__).resolve().parents[2]
+    text = (root / "models" / "ur3.toml").read_text()
+    stiff = tmp_path / "stiff.toml"
+    stiff.write_text(text.replace("stiffness = [13323.0, 13323.0, 4412.0, 2729.0, 2729.0, 2729.0]", "stiffness = [13323.0, 13323.0, 8824.0, 2729.0, 2729.0, 2729.0]"))
+    arm = forcectl.ElasticArm(params=stiff)
+    assert arm.stiffness[2] == 8824.0 and arm.stiffness[0] == 13323.0
+    # The same wind-up as above on joint 2: half the deflection at twice the stiffness.
+    tau = np.zeros(6)
+    tau[2] = 5.0
+    for a in (built_in, arm):
+        a.step(tau, tau_ext=-tau, steps=100_000)
+    wind = [a.motor_position[2] - a.link_position[2] for a in (built_in, arm)]
+    assert wind[0] == pytest.approx(5.0 / 4412.0, rel=1e-6)
+    assert wind[1] == pytest.approx(wind[0] / 2, rel=1e-6)
+    with pytest.raises(forcectl.ModelError, match="missing.toml"):
+        forcectl.ElasticArm(params=tmp_path / "missing.toml")

@@ -6,8 +6,8 @@ use nalgebra::SVector;
 
 use crate::chain::Chain;
 use crate::error::ModelError;
-use crate::params::{ArmParams, load_arm_params};
-use crate::urdf::load_chain;
+use crate::params::{ArmParams, arm_params_from_str};
+use crate::urdf::chain_from_str;
 
 /// A robot arm ready for a simulator or a controller: its kinematic and
 /// inertial chain (TCP set from the parameter file's `[tool]`) and its joint
@@ -55,26 +55,55 @@ pub fn load_arm<const N: usize>(
     base: &str,
     tip: &str,
 ) -> Result<Arm<N>, ModelError> {
-    let urdf_file = urdf.as_ref().display().to_string();
-    let params_file = params.as_ref().display().to_string();
-    let loaded = load_chain::<N>(urdf, base, tip)?;
-    let params = load_arm_params::<N>(params)?;
-    for (i, (name, expected)) in params.joint_names.iter().zip(loaded.joint_names.iter()).enumerate() {
+    let read = |path: &Path| {
+        let file = path.display().to_string();
+        std::fs::read_to_string(path).map(|text| (file.clone(), text)).map_err(|source| ModelError::Io { file, source })
+    };
+    let (urdf_file, urdf_text) = read(urdf.as_ref())?;
+    let (params_file, params_text) = read(params.as_ref())?;
+    arm_from_str(
+        ModelText { file: &urdf_file, text: &urdf_text },
+        ModelText { file: &params_file, text: &params_text },
+        base,
+        tip,
+    )
+}
+
+/// The text of a model file and the name errors give it.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelText<'a> {
+    /// The file's name, for error messages.
+    pub file: &'a str,
+    /// Its contents.
+    pub text: &'a str,
+}
+
+/// Like [`load_arm`], from the texts of the URDF and the parameter file
+/// (for models built into a program with `include_str!`).
+pub fn arm_from_str<const N: usize>(
+    urdf: ModelText<'_>,
+    params: ModelText<'_>,
+    base: &str,
+    tip: &str,
+) -> Result<Arm<N>, ModelError> {
+    let loaded = chain_from_str::<N>(urdf.text, urdf.file, base, tip)?;
+    let arm_params = arm_params_from_str::<N>(params.text, params.file)?;
+    for (i, (name, expected)) in arm_params.joint_names.iter().zip(loaded.joint_names.iter()).enumerate() {
         if name != expected {
             return Err(ModelError::JointName {
-                file: params_file,
-                urdf: urdf_file,
+                file: params.file.into(),
+                urdf: urdf.file.into(),
                 index: i,
                 name: name.clone(),
                 expected: expected.clone(),
             });
         }
     }
-    let chain = loaded.chain.with_tcp(params.tool).map_err(|e| ModelError::Invalid {
-        file: params_file,
+    let chain = loaded.chain.with_tcp(arm_params.tool).map_err(|e| ModelError::Invalid {
+        file: params.file.into(),
         element: "[tool]".into(),
         field: e.field.into(),
         problem: e.rule.to_string(),
     })?;
-    Ok(Arm { chain, params, joint_names: loaded.joint_names, base: loaded.base, tip: loaded.tip })
+    Ok(Arm { chain, params: arm_params, joint_names: loaded.joint_names, base: loaded.base, tip: loaded.tip })
 }

@@ -2,10 +2,10 @@
 //! with six joints, built from a URDF and a parameter file (by default the
 //! UR3 of `models/`), optionally pressing its ball tool on a plane.
 
-use forcectl_model::{Arm, load_arm};
+use forcectl_model::{Arm, ModelText, arm_from_str};
 use forcectl_sim::env::geometry::{Environment, SurfaceContact, SurfaceContactConfig, Workpiece};
 use forcectl_sim::plant::{ElasticArm, ElasticArmConfig};
-use forcectl_sim::robot::ur3;
+use forcectl_sim::robot::{models, ur3};
 use nalgebra::{Point3, SVector, Vector3, Vector6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
@@ -87,10 +87,24 @@ impl PyElasticArm {
         material: &str,
         tool_radius: f64,
     ) -> PyResult<Self> {
-        let models = std::path::Path::new(ur3::MODELS);
-        let urdf = urdf.unwrap_or_else(|| models.join("ur3.urdf"));
-        let params = params.unwrap_or_else(|| models.join("ur3.toml"));
-        let model: Arm<6> = load_arm::<6>(&urdf, &params, base, tip).py_err(py)?;
+        // The UR3 of `models/` is built into the module; other models, or a
+        // UR3 with other parameters, come from files.
+        let model: Arm<6> = match (urdf, params) {
+            (None, None) => arm_from_str::<6>(models::UR3_URDF, models::UR3_PARAMS, base, tip),
+            (urdf, params) => {
+                let text = |p: &Option<std::path::PathBuf>, built_in: ModelText<'static>| match p {
+                    Some(p) => std::fs::read_to_string(p)
+                        .map(|t| (p.display().to_string(), t))
+                        .map_err(|source| forcectl_model::ModelError::Io { file: p.display().to_string(), source }),
+                    None => Ok((built_in.file.to_string(), built_in.text.to_string())),
+                };
+                text(&urdf, models::UR3_URDF).and_then(|(uf, ut)| {
+                    let (pf, pt) = text(&params, models::UR3_PARAMS)?;
+                    arm_from_str::<6>(ModelText { file: &uf, text: &ut }, ModelText { file: &pf, text: &pt }, base, tip)
+                })
+            }
+        }
+        .py_err(py)?;
         let q0 = match q {
             Some(q) => joints(py, q, "q")?,
             None => SVector::from(ur3::STROKE_SEED),

@@ -99,14 +99,7 @@ fn refuses_bad_parameters() {
 /// the single-joint design carries over.
 #[test]
 fn riko_joint_stiffness_matrix_cross_coupling() {
-    let models = ur3::MODELS;
-    let riko = forcectl_model::load_arm::<6>(
-        format!("{models}/riko106.urdf"),
-        format!("{models}/riko106.toml"),
-        "base_link",
-        "flange",
-    )
-    .unwrap();
+    let riko = forcectl_sim::robot::models::riko106().unwrap();
     let q = SVector::<f64, 6>::from([0.2, -0.6, 0.9, 0.1, 0.8, 0.0]);
     let j = riko.chain.jacobian(&q);
     let n = riko.chain.fk(&q).rotation * nalgebra::Vector3::z();

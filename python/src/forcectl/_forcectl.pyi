@@ -882,8 +882,9 @@ class ElasticArm:
     Parameters
     ----------
     urdf, params : path, optional
-        The URDF and the parameter file (TOML; default: ``models/ur3.urdf`` and
-        ``models/ur3.toml`` of the source tree).
+        The URDF and the parameter file (TOML). Default: seed 2's UR3,
+        ``models/ur3.urdf`` and ``models/ur3.toml``, built into the module
+        (either can be replaced alone).
     base, tip : str
         The chain's first and last link.
     q : array_like of 6 floats, optional

@@ -10,6 +10,7 @@
 
 pub mod cell;
 pub mod inner;
+pub mod models;
 pub mod ur3;
 
 pub use cell::Workcell;

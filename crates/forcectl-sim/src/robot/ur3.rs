@@ -3,11 +3,8 @@
 
 use std::f64::consts::PI;
 
-use forcectl_model::{Arm, IkConfig, IkError, ModelError, load_arm};
+use forcectl_model::{Arm, IkConfig, IkError, ModelError};
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion};
-
-/// `models/` of the repository.
-pub const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
 
 /// The polishing stroke's fixed coordinates: the TCP at x = −0.30 m,
 /// z = 0.10 m, tool pointing down, moving along y (the pose of the model
@@ -19,10 +16,11 @@ pub const STROKE_Z: f64 = 0.10;
 /// A joint position near the stroke's middle, to seed the inverse kinematics.
 pub const STROKE_SEED: [f64; 6] = [0.3, -1.3, 1.8, -2.1, -PI / 2.0, 1.8];
 
-/// Loads `models/ur3.urdf` and `models/ur3.toml` (TCP 0.10 m below the
-/// flange: the centre of the probe's ball).
+/// `models/ur3.urdf` and `models/ur3.toml` as built into the program (TCP
+/// 0.10 m below the flange: the centre of the probe's ball); see
+/// [`models`](super::models).
 pub fn load() -> Result<Arm<6>, ModelError> {
-    load_arm::<6>(format!("{MODELS}/ur3.urdf"), format!("{MODELS}/ur3.toml"), "base_link", "tool0")
+    super::models::ur3()
 }
 
 /// The TCP pointing straight down (tool z along −z of the base) at `(x, y, z)`.

@@ -55,12 +55,11 @@
 use forcectl::timing::{AxisLink, AxisLinkConfig, KnotVelocity, SetPoint, TimingConfig};
 use forcectl::validate::Check;
 use forcectl::{ConfigError, Rule};
-use forcectl_model::{Arm, IkConfig, IkError, ModelError, load_arm};
+use forcectl_model::{Arm, IkConfig, IkError, ModelError};
 use nalgebra::{Isometry3, Matrix6, Point3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3, Vector6};
 
 use crate::env::geometry::{Environment, Material, Pad, SurfaceContact, SurfaceContactConfig, Workpiece};
 use crate::plant::{ElasticArm, ElasticArmConfig};
-use crate::robot::ur3::MODELS;
 use crate::robot::{Command, Encoder, InnerLoop, InnerLoopConfig, Mapping, Mode, Workcell};
 use crate::sensor::{ForceSensor, ForceSensorConfig};
 
@@ -135,9 +134,10 @@ pub fn wrist_sensor(seed: u64) -> ForceSensorConfig {
     }
 }
 
-/// `models/riko106.urdf` and `models/riko106.toml`, base to flange.
+/// `models/riko106.urdf` and `models/riko106.toml` (built into the
+/// program), base to flange.
 pub fn riko_arm() -> Result<Arm<6>, ModelError> {
-    load_arm::<6>(format!("{MODELS}/riko106.urdf"), format!("{MODELS}/riko106.toml"), "base_link", "flange")
+    crate::robot::models::riko106()
 }
 
 // ---------------------------------------------------------------------------
