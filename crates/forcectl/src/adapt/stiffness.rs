@@ -7,6 +7,7 @@ use super::clamp;
 use crate::Scalar;
 use crate::error::{ConfigError, Interval, Rule};
 use crate::filter::{StateVariableFilter, StateVariableFilterConfig};
+use crate::scalar::all_finite;
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("StiffnessEstimator");
@@ -128,6 +129,9 @@ impl<T: Scalar, const N: usize> StiffnessEstimatorConfig<T, N> {
 /// ε = y - K̂ φ,   P ← P / (λ + φ² P),   K̂ ← K̂ + P φ ε   (the new P)
 /// ```
 ///
+/// (run as `1/P ← λ/P + φ²`, the same recursion without a division between
+/// one update and the next).
+///
 /// so the contact position never has to be known. `F` is the contact force,
 /// positive when pressing, and `x` grows into the surface, so that `K_se > 0`.
 ///
@@ -164,6 +168,11 @@ pub struct StiffnessEstimator<T: Scalar, const N: usize> {
     filters: [StateVariableFilter<T, 2>; N],
     estimate: SVector<T, N>,
     covariance: SVector<T, N>,
+    /// `1 / P`, the information the recursion runs on (see `update`).
+    information: SVector<T, N>,
+    /// `[1 / covariance_max, 1 / covariance_min]`: the bounds of `1 / P`
+    /// (the lower one at least `1 / MAX`; the upper one may be infinite).
+    information_bounds: [SVector<T, N>; 2],
     lambda: SVector<T, N>,
     /// Whether the axis's filter has been restarted in the current contact.
     contact: [bool; N],
@@ -199,11 +208,18 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
         within_each("initial_covariance", &cfg.initial_covariance, &cfg.covariance_min, &cfg.covariance_max)?;
         CHECK.each("excitation_threshold", &cfg.excitation_threshold, Rule::NonNegative)?;
         let filter = StateVariableFilter::new(StateVariableFilterConfig { time_constant: b, period })?;
+        let inverse = |v: &SVector<T, N>| v.map(|x| T::one() / x);
+        // `1 / covariance_max` is at least `1 / MAX`, so that `P = 1 / R`
+        // stays finite for any `covariance_max`.
+        let floor = T::max_value().map_or(T::zero(), |m| T::one() / m);
+        let r_min = inverse(&cfg.covariance_max).map(|r| if r > floor { r } else { floor });
         Ok(Self {
             cfg,
             filters: [filter; N],
             estimate: cfg.initial_estimate,
             covariance: cfg.initial_covariance,
+            information: inverse(&cfg.initial_covariance),
+            information_bounds: [r_min, inverse(&cfg.covariance_min)],
             lambda: SVector::repeat(lambda0),
             contact: [false; N],
             updating: [false; N],
@@ -248,23 +264,28 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
         }
         let (theta, p) = (self.estimate[i], self.covariance[i]);
         let eps = y - theta * phi;
-        let php = phi * phi * p;
         let lambda = match self.cfg.forgetting {
             Forgetting::Constant { lambda } => lambda,
             Forgetting::Variable { sigma0, lambda_min } => {
-                let l = T::one() - eps * eps / (sigma0[i] * (T::one() + php));
+                let l = T::one() - eps * eps / (sigma0[i] * (T::one() + phi * phi * p));
                 // An overflowing error (inf / inf) forgets as much as allowed.
                 if l.finite() { clamp(l, lambda_min, T::one()) } else { lambda_min }
             }
         };
-        // `P φ / (λ + φ² P)` is the new covariance times φ: one division.
-        let denom = lambda + php;
-        let p_new = p / denom;
+        // The covariance recursion `P ← P / (λ + φ² P)` is, for the
+        // information `R = 1/P`, `R ← λ R + φ²`: no division on the chain
+        // from one update to the next. The division `P = 1/R` feeds the
+        // estimate only: `K̂ ← K̂ + P φ ε` with the new `P`, which is
+        // `P φ ε / (λ + φ² P)` with the old one.
+        let [r_min, r_max] = &self.information_bounds;
+        let r_new = clamp(lambda * self.information[i] + phi * phi, r_min[i], r_max[i]);
+        let p_new = T::one() / r_new;
         let theta_new = theta + p_new * phi * eps;
-        if !(eps.finite() && denom.finite() && theta_new.finite() && p_new.finite()) {
+        if !all_finite([&eps, &r_new, &theta_new, &p_new]) {
             return false;
         }
         self.estimate[i] = clamp(theta_new, self.cfg.estimate_min[i], self.cfg.estimate_max[i]);
+        self.information[i] = r_new;
         self.covariance[i] = clamp(p_new, self.cfg.covariance_min[i], self.cfg.covariance_max[i]);
         self.lambda[i] = lambda;
         self.updates[i] = self.updates[i].saturating_add(1);
@@ -293,6 +314,7 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
     pub fn reset(&mut self) {
         self.estimate = self.cfg.initial_estimate;
         self.covariance = self.cfg.initial_covariance;
+        self.information = self.cfg.initial_covariance.map(|p| T::one() / p);
         let lambda0 = match self.cfg.forgetting {
             Forgetting::Constant { lambda } => lambda,
             Forgetting::Variable { .. } => T::one(),
