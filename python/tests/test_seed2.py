@@ -57,13 +57,18 @@ def test_inner_loop_ranking(inner: seed2.InnerLoops) -> None:
 
 def test_polishing_with_and_without_force_control(polish: seed2.Polishing) -> None:
     assert [r.kind for r in polish] == ["controlled", "controlled", "uncontrolled"]
+    paper_sigma = {5.0: 0.2591, 10.0: 0.2975}  # Table 8, N
     for r in polish.controlled:
         # Table 8: with PIV the mean within 2 % of 5 N and 10 N, no contact
-        # lost, and less spread than the position-only program.
+        # lost, and the spread of the friction vibration within a factor of
+        # 1.5 of the paper's. (On this short stroke the plate's tilt barely
+        # shows, so the position-only run spreads about as much; over the
+        # full stroke it spreads more: tests/seed2_polishing.rs.)
         assert r.metrics is not None
         assert abs(r.metrics["mean"] - r.reference) < 0.02 * r.reference
         assert r.contact_losses == 0
-        assert r.metrics["std"] < polish.uncontrolled.metrics["std"] * 1.5
+        sigma = paper_sigma[r.reference]
+        assert sigma / 1.5 < r.metrics["std"] < sigma * 1.5, (r.reference, r.metrics["std"])
     m = polish.uncontrolled.metrics
     # Without force control the tilted plate leaves the force > 20 % low.
     assert m is not None and m["error_pct"] > 20.0 and m["mean"] < 5.0
