@@ -300,12 +300,11 @@ impl PyForceController {
         gravity: Floats,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let t = TickArgs { raw, force_ref, path, position, velocity, gravity };
-        let out = on_axes!(ControllerAxes, &mut self.inner, c => {
+        on_axes!(ControllerAxes, &mut self.inner, c => {
             let out = c.step(&tick_input(py, &t)?);
-            (conv::array1(py, &out.command), out.fault.map(|f| f.to_string()), out.force.as_slice().to_vec(), out.contact.to_vec())
-        });
-        (self.fault, self.force, self.contact) = (out.1, out.2, out.3);
-        Ok(out.0)
+            self.keep(&out);
+            Ok(conv::array1(py, &out.command))
+        })
     }
 
     #[pyo3(signature = (raw, force_ref, *, path = None, position = None, velocity = None, gravity = None))]
