@@ -74,6 +74,27 @@ fn reader_counts(log: &LogReader) -> BTreeMap<String, u64> {
     forcectl_log::Channel::ALL.iter().map(|ch| (ch.topic().to_string(), c.get(*ch))).collect()
 }
 
+/// The log of a finished run at `path` against the run's summary `stdout`:
+/// one message per channel and tick on /force, /pose, /joints and
+/// /controller, every channel's count as the summary gives it, not
+/// truncated, and the `events` among its events. Returns the log and the
+/// summary's counts.
+fn read_back(stdout: &str, path: &Path, events: &[&str]) -> (LogReader, BTreeMap<String, u64>) {
+    let ticks: u64 = stdout.split(" ticks,").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
+    let expected = summary_counts(stdout);
+    for topic in ["/force", "/pose", "/joints", "/controller"] {
+        assert_eq!(expected[topic], ticks, "{topic}");
+    }
+    let log = LogReader::open(path).unwrap();
+    assert!(!log.is_truncated());
+    assert_eq!(reader_counts(&log), expected);
+    let logged: Vec<&str> = log.events().iter().map(|e| e.msg.text.as_ref()).collect();
+    for want in events {
+        assert!(logged.contains(want), "{want} not in {logged:?}");
+    }
+    (log, expected)
+}
+
 #[test]
 fn a_bad_program_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
@@ -126,19 +147,8 @@ fn the_log_reads_back_with_the_counts_of_the_summary() {
     {
         assert!(stdout.contains(want), "no '{want}' in:\n{stdout}");
     }
-    let ticks: u64 = stdout.split(" ticks,").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
-    let expected = summary_counts(&stdout);
-    // One message per channel and tick on /force, /pose, /joints, /controller.
-    for topic in ["/force", "/pose", "/joints", "/controller"] {
-        assert_eq!(expected[topic], ticks, "{topic}");
-    }
-    let log = LogReader::open(&path).unwrap();
-    assert!(!log.is_truncated());
-    assert_eq!(reader_counts(&log), expected);
-    let events: Vec<&str> = log.events().iter().map(|e| e.msg.text.as_ref()).collect();
-    for want in ["line 13: FTRACK", "approach", "impact", "tracking", "until", "program done"] {
-        assert!(events.contains(&want), "{want} not in {events:?}");
-    }
+    let (log, expected) =
+        read_back(&stdout, &path, &["line 13: FTRACK", "approach", "impact", "tracking", "until", "program done"]);
     // The force the controller used is on /force: the normal force, axis y.
     let tracking: Vec<f64> = log
         .force()
@@ -166,18 +176,8 @@ fn the_polishing_program_runs_on_the_ur3_and_logs() {
     for want in ["in the polish cell, main period 8 ms", "line  17  FTRACK", "line  19  FTRACK", "contact losses 0"] {
         assert!(stdout.contains(want), "no '{want}' in:\n{stdout}");
     }
-    let ticks: u64 = stdout.split(" ticks,").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
-    let expected = summary_counts(&stdout);
-    for topic in ["/force", "/pose", "/joints", "/controller"] {
-        assert_eq!(expected[topic], ticks, "{topic}");
-    }
-    let log = LogReader::open(&path).unwrap();
-    assert!(!log.is_truncated());
-    assert_eq!(reader_counts(&log), expected);
-    let events: Vec<&str> = log.events().iter().map(|e| e.msg.text.as_ref()).collect();
-    for want in ["line 17: FTRACK", "line 19: FTRACK", "approach", "impact", "tracking", "until", "program done"] {
-        assert!(events.contains(&want), "{want} not in {events:?}");
-    }
+    let events = ["line 17: FTRACK", "line 19: FTRACK", "approach", "impact", "tracking", "until", "program done"];
+    let (log, expected) = read_back(&stdout, &path, &events);
     // The normal force the controller used (axis z, /force) on the settled
     // part of each stroke, 1 % of the reference (the cell's own test bounds
     // the true force; here the log must carry the same numbers): the

@@ -338,7 +338,8 @@ def inner_loops(
     ConfigError
         An argument is refused, or the stroke leaves the UR3's reach.
     ModelError
-        The UR3 model files could not be loaded.
+        The UR3 model built in from ``models/`` was refused (only after an
+        edit of those files).
     """
     raw = _forcectl.seed2_inner(
         protocol=protocol,
@@ -386,7 +387,8 @@ def outer_laws(
     ConfigError
         An argument is refused, or the stroke leaves the UR3's reach.
     ModelError
-        The UR3 model files could not be loaded.
+        The UR3 model built in from ``models/`` was refused (only after an
+        edit of those files).
     """
     raw = _forcectl.seed2_outer(protocol=protocol, stroke=stroke, material=material, force_ref=force_ref)
     return OuterLaws([OuterRun(r) for r in raw])
@@ -434,7 +436,8 @@ def polishing(
     ConfigError
         An argument is refused, or the stroke leaves the UR3's reach.
     ModelError
-        The UR3 model files could not be loaded.
+        The UR3 model built in from ``models/`` was refused (only after an
+        edit of those files).
     """
     raw = _forcectl.seed2_polishing(
         protocol=protocol,

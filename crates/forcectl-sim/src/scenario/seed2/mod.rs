@@ -65,7 +65,8 @@ pub const PICK_BAND: f64 = 1.0;
 /// What can stop an experiment from running.
 #[derive(Debug, thiserror::Error)]
 pub enum Seed2Error {
-    /// The UR3 model files could not be loaded.
+    /// The UR3 model built in from `models/` was refused (only possible
+    /// after an edit of those files).
     #[error("the UR3 model: {0}")]
     Model(#[from] ModelError),
     /// A pose of the stroke is out of the UR3's reach.
