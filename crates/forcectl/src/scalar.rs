@@ -43,14 +43,15 @@ pub trait Scalar: RealField + Copy + Default + SubsetOf<f64> {
 impl<T> Scalar for T where T: RealField + Copy + Default + SubsetOf<f64> {}
 
 /// Whether every value is finite, without a branch per value: `x − x` is
-/// zero for a finite `x` and NaN for an infinite or NaN one, so the sum of
-/// the differences is zero exactly when all are finite. On a vector this is
-/// a handful of subtractions and additions instead of one compare-and-branch
-/// per entry.
+/// zero for a finite `x` and NaN for an infinite or NaN one, so every
+/// difference compares equal to zero exactly when all are finite. The
+/// results are combined with `&`, not `&&`: on a vector this is a handful of
+/// subtractions and compares, and the reduction of the booleans, unlike a
+/// floating-point sum, may be done in any order (a tree over the lanes).
 #[inline(always)]
 #[allow(clippy::eq_op, reason = "`x - x` is the finiteness test: NaN unless `x` is finite")]
 pub(crate) fn all_finite<'a, T: Scalar>(values: impl IntoIterator<Item = &'a T>) -> bool {
-    values.into_iter().fold(T::zero(), |sum, &x| sum + (x - x)) == T::zero()
+    values.into_iter().fold(true, |all, &x| all & (x - x == T::zero()))
 }
 
 #[cfg(test)]

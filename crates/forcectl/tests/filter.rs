@@ -6,7 +6,8 @@ use std::f64::consts::PI;
 
 use forcectl::filter::{LowPass, LowPassConfig, StateVariableFilter, StateVariableFilterConfig};
 use forcectl::{Rule, Scalar};
-use nalgebra::{Complex, Vector1};
+use nalgebra::{Complex, Vector1, Vector3};
+use proptest::prelude::*;
 
 /// Steady-state gain and phase of a SISO step function at `omega` rad/s,
 /// measured by driving it with a sine for `settle` seconds and projecting
@@ -159,6 +160,37 @@ fn non_finite_samples_are_ignored() {
     let c = f.step(&nalgebra::Vector2::new(f64::INFINITY, f64::MAX));
     assert_eq!(c[0], b[0]);
     assert!(c.iter().all(|x| x.is_finite()));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// The channels of a state-variable filter are independent: three
+    /// channels fed samples with NaN, ±inf and overflowing values give, bit
+    /// for bit, what three one-channel filters give, whether a step takes
+    /// the whole-vector path (every output finite) or the per-channel one.
+    #[test]
+    fn svf_channels_are_independent_under_non_finite_samples(
+        samples in proptest::collection::vec(proptest::array::uniform3(prop_oneof![
+            6 => -10.0..10.0f64,
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+            1 => Just(f64::MAX),
+            1 => Just(-f64::MAX),
+        ]), 1..60),
+    ) {
+        let cfg = StateVariableFilterConfig { time_constant: 0.05, period: 0.01 };
+        let mut three = StateVariableFilter::<f64, 3>::new(cfg).unwrap();
+        let mut ones = [StateVariableFilter::<f64, 1>::new(cfg).unwrap(); 3];
+        for s in samples {
+            let y = three.step(&Vector3::from(s));
+            for i in 0..3 {
+                let yi = ones[i].step(&Vector1::new(s[i]))[0];
+                prop_assert_eq!(y[i].to_bits(), yi.to_bits(), "channel {}", i);
+                prop_assert!(yi.is_finite());
+            }
+        }
+    }
 }
 
 /// Regression (found while writing the `main_tick` fuzz target): an `f32`

@@ -261,6 +261,67 @@ proptest! {
     }
 }
 
+/// Readings from a small pool, so that runs of identical readings (stuck
+/// channels) are common: in range, out of range (|x| > 200 on channel 0),
+/// and not finite.
+fn pooled() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        3 => Just(1.0),
+        3 => Just(-2.5),
+        1 => Just(250.0),
+        1 => Just(f64::NAN),
+        1 => Just(f64::NEG_INFINITY),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// The fault of every sample is the one the documentation gives, found
+    /// channel by channel with a model of the run counts: the first channel
+    /// that is not finite (reading or corrected value), out of range, or
+    /// stuck (`stuck_samples` identical readings, the run counted over every
+    /// sample, faulted or not), in that order on the channel.
+    #[test]
+    fn the_fault_is_the_first_channel_by_the_documented_order(
+        samples in proptest::collection::vec(proptest::array::uniform3(pooled()), 1..60),
+        gravity in proptest::array::uniform3(prop_oneof![4 => Just(0.5), 1 => Just(f64::INFINITY)]),
+    ) {
+        let cfg = ConditionerConfig { stuck_samples: 3, deadband: V3::new(0.5, 0.0, 0.1), ..cfg3() };
+        let mut c = Conditioner::new(cfg).unwrap();
+        let g = V3::from(gravity);
+        let (mut prev, mut run) = ([0.0f64; 3], [0u32; 3]);
+        let mut last = V3::zeros();
+        for s in samples {
+            for i in 0..3 {
+                run[i] = if run[i] > 0 && s[i] == prev[i] { run[i] + 1 } else { 1 };
+                prev[i] = s[i];
+            }
+            let expected = (0..3).find_map(|i| {
+                let y = s[i] - cfg.bias[i] - g[i];
+                if !s[i].is_finite() || !y.is_finite() {
+                    Some(SensorFault::NotFinite { channel: i })
+                } else if s[i].abs() > cfg.range[i] {
+                    Some(SensorFault::OutOfRange { channel: i })
+                } else if run[i] >= 3 {
+                    Some(SensorFault::Stuck { channel: i })
+                } else {
+                    None
+                }
+            });
+            let out = c.step(&V3::from(s), &g);
+            prop_assert_eq!(out.fault, expected);
+            if expected.is_none() {
+                last = V3::from_fn(|i, _| {
+                    let y = (s[i] - cfg.bias[i] - g[i]).clamp(-cfg.saturation[i], cfg.saturation[i]);
+                    y.signum() * (y.abs() - cfg.deadband[i]).max(0.0)
+                });
+            }
+            prop_assert_eq!(out.value, last);
+        }
+    }
+}
+
 // ---------------------------------------------------------------- bad conditioner configuration
 
 #[test]

@@ -5,6 +5,7 @@ use nalgebra::SVector;
 
 use crate::Scalar;
 use crate::error::{ConfigError, Interval, Rule};
+use crate::scalar::all_finite;
 use crate::sensor::SensorFault;
 use crate::validate::Check;
 
@@ -174,30 +175,26 @@ impl<T: Scalar, const M: usize> Conditioner<T, M> {
     /// the current pose in the sensor frame (zero without a tool model).
     #[inline]
     pub fn step(&mut self, raw: &SVector<T, M>, gravity: &SVector<T, M>) -> Conditioned<T, M> {
-        let mut fault = None;
-        let mut out = self.last;
+        // Stuck bookkeeping runs on every channel of every sample.
         for i in 0..M {
-            let x = raw[i];
-            // Stuck bookkeeping runs on every channel of every sample.
-            let run = if self.run[i] > 0 && x == self.prev[i] { self.run[i].saturating_add(1) } else { 1 };
-            self.run[i] = run;
-            self.prev[i] = x;
-
-            let y = x - self.bias[i] - gravity[i];
-            let found = if !x.finite() || !y.finite() {
-                Some(SensorFault::NotFinite { channel: i })
-            } else if x.abs() > self.range[i] {
-                Some(SensorFault::OutOfRange { channel: i })
-            } else if self.stuck_samples != 0 && run >= self.stuck_samples {
-                Some(SensorFault::Stuck { channel: i })
-            } else {
-                None
-            };
-            if fault.is_none() {
-                fault = found;
-            }
-
-            let s = self.saturation[i];
+            let repeat = self.run[i] > 0 && raw[i] == self.prev[i];
+            self.run[i] = if repeat { self.run[i].saturating_add(1) } else { 1 };
+        }
+        self.prev = *raw;
+        let y = raw - self.bias - gravity;
+        // One test over every channel, without a branch per channel: a finite
+        // reading within its range (NaN and ±inf are not), a finite
+        // corrected value, not stuck. Which channel failed, and how, is
+        // looked up only when one did.
+        let mut good = all_finite(y.iter());
+        for i in 0..M {
+            let stuck = self.stuck_samples != 0 && self.run[i] >= self.stuck_samples;
+            good &= (raw[i].abs() <= self.range[i]) & !stuck;
+        }
+        if !good {
+            return Conditioned { value: self.last, fault: self.first_fault(raw, &y) };
+        }
+        self.last = y.zip_zip_map(&self.saturation, &self.deadband, |y, s, d| {
             let y = if y > s {
                 s
             } else if y < -s {
@@ -205,19 +202,35 @@ impl<T: Scalar, const M: usize> Conditioner<T, M> {
             } else {
                 y
             };
-            let d = self.deadband[i];
-            out[i] = if y > d {
-                y - d
+            // `y − d` above the deadband, `y + d` below it, zero within.
+            y - if y > d {
+                d
             } else if y < -d {
-                y + d
+                -d
             } else {
-                T::zero()
-            };
-        }
-        if fault.is_none() {
-            self.last = out;
-        }
-        Conditioned { value: self.last, fault }
+                y
+            }
+        });
+        Conditioned { value: self.last, fault: None }
+    }
+
+    /// The fault of the first failing channel of a sample (raw `raw`,
+    /// corrected `y`): not finite, out of range, or stuck, in that order.
+    #[cold]
+    #[inline(never)]
+    fn first_fault(&self, raw: &SVector<T, M>, y: &SVector<T, M>) -> Option<SensorFault> {
+        (0..M).find_map(|i| {
+            let x = raw[i];
+            if !x.finite() || !y[i].finite() {
+                Some(SensorFault::NotFinite { channel: i })
+            } else if x.abs() > self.range[i] {
+                Some(SensorFault::OutOfRange { channel: i })
+            } else if self.stuck_samples != 0 && self.run[i] >= self.stuck_samples {
+                Some(SensorFault::Stuck { channel: i })
+            } else {
+                None
+            }
+        })
     }
 
     /// Conditions one raw sample that carries the sensor's sequence number
