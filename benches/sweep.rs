@@ -14,7 +14,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use forcectl_sim::scenario::StepScenario;
 use forcectl_sim::sweep::{
-    RunMetrics, StepRuns, SweepBuffers, SweepControl, SweepOptions, sweep_step, sweep_step_into,
+    RunMetrics, StepRuns, SweepBuffers, SweepControl, SweepOptions, Traces, sweep_step, sweep_step_into,
 };
 
 mod common;
@@ -81,13 +81,30 @@ fn sweep(c: &mut Criterion) {
     let mut metrics = vec![NO_METRICS; n];
     c.bench_function("sweep/10000x1000/traces-into-buffer", |b| {
         b.iter(|| {
-            let buffers = SweepBuffers { force: Some(&mut force), metrics: None };
+            let buffers = SweepBuffers { force: Some(Traces::F64(&mut force)), metrics: None };
+            sweep_step_into(&base, black_box(&runs), 0, &control, buffers).unwrap();
+        })
+    });
+    // Single-precision traces: into a fresh allocation (half the pages of
+    // the f64 one) and into a reused buffer.
+    c.bench_function("sweep/10000x1000/traces-f32", |b| {
+        b.iter(|| {
+            let mut force32 = vec![0.0f32; n * SAMPLES];
+            let buffers = SweepBuffers { force: Some(Traces::F32(&mut force32)), metrics: None };
+            sweep_step_into(&base, black_box(&runs), 0, &control, buffers).unwrap();
+            black_box(force32)
+        })
+    });
+    let mut force32 = vec![0.0f32; n * SAMPLES];
+    c.bench_function("sweep/10000x1000/traces-f32-into-buffer", |b| {
+        b.iter(|| {
+            let buffers = SweepBuffers { force: Some(Traces::F32(&mut force32)), metrics: None };
             sweep_step_into(&base, black_box(&runs), 0, &control, buffers).unwrap();
         })
     });
     c.bench_function("sweep/10000x1000/traces+metrics-into-buffer", |b| {
         b.iter(|| {
-            let buffers = SweepBuffers { force: Some(&mut force), metrics: Some(&mut metrics) };
+            let buffers = SweepBuffers { force: Some(Traces::F64(&mut force)), metrics: Some(&mut metrics) };
             sweep_step_into(&base, black_box(&runs), 0, &control, buffers).unwrap();
         })
     });
@@ -107,7 +124,7 @@ fn sweep_cpu(c: &mut Criterion<CpuTime>) {
         let name = if threads == 1 { "1thread" } else { "all-threads" };
         c.bench_function(&format!("sweep-cpu/10000x1000/traces-into-buffer-{name}"), |b| {
             b.iter(|| {
-                let buffers = SweepBuffers { force: Some(&mut force), metrics: None };
+                let buffers = SweepBuffers { force: Some(Traces::F64(&mut force)), metrics: None };
                 sweep_step_into(&base, black_box(&runs), threads, &control, buffers).unwrap();
             })
         });

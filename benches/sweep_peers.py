@@ -9,7 +9,8 @@ Peers, each timed in this one process (median of --repeat runs):
 
 - ``forcectl.sweep`` (Rust: 16 runs per instruction stream, all cores, GIL
   released), with and without the per-run step metrics, into a buffer
-  reused from run to run (``out=``), and with the metrics only (no traces);
+  reused from run to run (``out=``), with ``float32`` traces (fresh and
+  into a reused buffer), and with the metrics only (no traces);
 - hand-written batched NumPy: all runs as one vector per signal, stepped tick
   by tick with the same operations (unilateral contact, PI, output limits,
   transposed direct form II), checked against forcectl;
@@ -70,6 +71,23 @@ BUFFER = np.empty(len(GAINS) * len(STIFFNESS) * SAMPLES)
 
 def run_forcectl_into_buffer() -> np.ndarray:
     r = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS, samples=SAMPLES, metrics=False, progress=False, out=BUFFER)
+    assert r.force is not None
+    return r.force.reshape(-1, SAMPLES)
+
+
+def run_forcectl_float32() -> np.ndarray:
+    r = forcectl.sweep(
+        gain=GAINS, stiffness=STIFFNESS, samples=SAMPLES, metrics=False, progress=False, dtype=np.float32
+    )
+    assert r.force is not None
+    return r.force.reshape(-1, SAMPLES)
+
+
+BUFFER32 = np.empty(len(GAINS) * len(STIFFNESS) * SAMPLES, dtype=np.float32)
+
+
+def run_forcectl_float32_into_buffer() -> np.ndarray:
+    r = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS, samples=SAMPLES, metrics=False, progress=False, out=BUFFER32)
     assert r.force is not None
     return r.force.reshape(-1, SAMPLES)
 
@@ -184,6 +202,12 @@ def main() -> None:
     t_fb, into = timed(run_forcectl_into_buffer, args.repeat)
     assert np.array_equal(into, ours)
     rows.append(("forcectl.sweep (traces, into a reused out=)", t_fb, n, False))
+    t_32, single = timed(run_forcectl_float32, args.repeat)
+    assert np.array_equal(single, ours.astype(np.float32))
+    rows.append(("forcectl.sweep (float32 traces)", t_32, n, False))
+    t_32b, single = timed(run_forcectl_float32_into_buffer, args.repeat)
+    assert np.array_equal(single, ours.astype(np.float32))
+    rows.append(("forcectl.sweep (float32 traces, into out=)", t_32b, n, False))
     t_fcm, _ = timed(lambda: run_forcectl(metrics=True), args.repeat)
     rows.append(("forcectl.sweep (traces + metrics)", t_fcm, n, False))
     t_fmo, _ = timed(run_forcectl_metrics_only, args.repeat)

@@ -54,8 +54,12 @@ def test_a_sweep_into_out_reuses_the_buffer_and_equals_a_fresh_one() -> None:
 
 def test_out_of_the_wrong_kind_is_refused_and_left_alone() -> None:
     kw = dict(gain=GAINS[:4], stiffness=STIFFNESS[:5], samples=100, progress=False)
-    with pytest.raises(TypeError, match="out"):
-        forcectl.sweep(**kw, out=np.zeros(2000, dtype=np.float32))  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="float64 or float32 ndarray, got float16"):
+        forcectl.sweep(**kw, out=np.zeros(2000, dtype=np.float16))
+    with pytest.raises(ValueError, match="`dtype` is float32 but `out` is float64"):
+        forcectl.sweep(**kw, out=np.zeros(2000), dtype=np.float32)
+    with pytest.raises(ValueError, match="`dtype` is int64, must be float64 or float32"):
+        forcectl.sweep(**kw, dtype=np.int64)
     with pytest.raises(TypeError, match="out"):
         forcectl.sweep(**kw, out=[0.0] * 2000)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="must be 20 runs"):
@@ -72,6 +76,29 @@ def test_out_of_the_wrong_kind_is_refused_and_left_alone() -> None:
     with pytest.raises(ValueError, match="traces=False"):
         forcectl.sweep(**kw, traces=False, out=np.zeros(2000))
     assert not frozen.any() and not strided.any()
+
+
+def test_float32_traces_are_the_float64_ones_rounded_with_the_same_metrics() -> None:
+    kw = dict(gain=GAINS[::10], stiffness=STIFFNESS[::10], samples=300, progress=False)
+    double = forcectl.sweep(**kw)
+    single = forcectl.sweep(**kw, dtype=np.float32)
+    assert double.force is not None and single.force is not None
+    assert single.force.dtype == np.float32 and single.force.shape == (10, 10, 300)
+    np.testing.assert_array_equal(single.force, double.force.astype(np.float32))
+    assert not np.array_equal(single.force.astype(np.float64), double.force)  # rounding did happen
+    assert double.metrics is not None and single.metrics is not None
+    for name in double.metrics:
+        np.testing.assert_array_equal(single.metrics[name], double.metrics[name])
+    # Into a float32 buffer: its dtype is the traces' without asking.
+    buf = np.full(100 * 300, np.nan, dtype=np.float32)
+    again = forcectl.sweep(**kw, out=buf)
+    assert again.force is not None and np.shares_memory(again.force, buf)
+    np.testing.assert_array_equal(buf.reshape(10, 10, 300), single.force)
+    # The joint plant, run one by one.
+    joint = dict(plant=forcectl.SplitJoint(), gain=[1e-4, 1e-3], duration=0.1, progress=False)
+    d, s = forcectl.sweep(**joint), forcectl.sweep(**joint, dtype=np.float32)
+    assert d.force is not None and s.force is not None
+    np.testing.assert_array_equal(s.force, d.force.astype(np.float32))
 
 
 def test_paired_sweep_without_grid_and_the_table() -> None:

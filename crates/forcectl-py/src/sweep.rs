@@ -12,8 +12,10 @@
 use std::sync::{Condvar, Mutex};
 use std::time::Duration;
 
-use forcectl_sim::sweep::{RunMetrics, StepRuns, SweepBuffers, SweepControl, SweepError, sweep_shape, sweep_step_into};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use forcectl_sim::sweep::{
+    RunMetrics, StepRuns, SweepBuffers, SweepControl, SweepError, Traces, sweep_shape, sweep_step_into,
+};
+use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -32,10 +34,49 @@ fn sweep_error(py: Python<'_>, e: &SweepError) -> PyErr {
     }
 }
 
+/// The array the traces go into, in the precision asked for.
+enum ForceArray<'py> {
+    F64(Bound<'py, PyArray2<f64>>),
+    F32(Bound<'py, PyArray2<f32>>),
+}
+
+/// A write guard on a [`ForceArray`].
+enum ForceWrite<'py> {
+    F64(PyReadwriteArray2<'py, f64>),
+    F32(PyReadwriteArray2<'py, f32>),
+}
+
+/// `out` as an array of `E` (NumPy's `dtype`) of shape `(n, samples)`,
+/// C-contiguous.
+fn out_array<'py, E: Element>(
+    out: &Bound<'py, PyAny>,
+    dtype: &str,
+    n: usize,
+    samples: usize,
+) -> PyResult<Bound<'py, PyArray2<E>>> {
+    let o = out
+        .cast::<PyArray2<E>>()
+        .map_err(|_| PyValueError::new_err(format!("sweep: `out` must be a 2-D {dtype} array (runs × samples)")))?;
+    if o.shape() != [n, samples] {
+        return Err(PyValueError::new_err(format!(
+            "sweep: `out` has shape {:?}, must be ({n}, {samples}) (runs × samples)",
+            o.shape()
+        )));
+    }
+    if !o.is_c_contiguous() {
+        return Err(PyValueError::new_err("sweep: `out` must be C-contiguous"));
+    }
+    Ok(o.clone())
+}
+
+fn write_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(format!("sweep: `out`: {e}"))
+}
+
 /// Runs the force step once per run; per-run parameters are 1-D arrays of
-/// equal length (or one value).
+/// equal length (or one value). `single` stores the traces as `float32`.
 #[pyfunction]
-#[pyo3(signature = (plant = None, *, gain = Floats::one(0.06), stiffness = Floats::one(350.0), xi = Floats::one(0.997), force_ref = Floats::one(70.0), max_command = Floats::one(100.0), max_rate = Floats::one(1e4), duration = 3.0, band = 0.02, threads = 0, traces = true, metrics = true, progress = None, interval = 0.05, out = None))]
+#[pyo3(signature = (plant = None, *, gain = Floats::one(0.06), stiffness = Floats::one(350.0), xi = Floats::one(0.997), force_ref = Floats::one(70.0), max_command = Floats::one(100.0), max_rate = Floats::one(1e4), duration = 3.0, band = 0.02, threads = 0, traces = true, metrics = true, progress = None, interval = 0.05, out = None, single = false))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep_step<'py>(
     py: Python<'py>,
@@ -53,7 +94,8 @@ pub(crate) fn sweep_step<'py>(
     metrics: bool,
     progress: Option<&Bound<'py, PyAny>>,
     interval: f64,
-    out: Option<Bound<'py, PyArray2<f64>>>,
+    out: Option<Bound<'py, PyAny>>,
+    single: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(interval.is_finite() && interval > 0.0) {
         return Err(errors::argument(py, "sweep", "interval", interval, "must be > 0 (s)"));
@@ -75,28 +117,21 @@ pub(crate) fn sweep_step<'py>(
             return Err(PyValueError::new_err("sweep: `out` is given but traces=False: there are no traces to write"));
         }
         (false, None) => None,
-        (true, Some(o)) => {
-            if o.shape() != [n, samples] {
-                return Err(PyValueError::new_err(format!(
-                    "sweep: `out` has shape {:?}, must be ({n}, {samples}) (runs × samples)",
-                    o.shape()
-                )));
-            }
-            if !o.is_c_contiguous() {
-                return Err(PyValueError::new_err("sweep: `out` must be C-contiguous"));
-            }
-            Some(o)
-        }
-        (true, None) => Some(PyArray2::<f64>::zeros(py, [n, samples], false)),
+        (true, Some(o)) if single => Some(ForceArray::F32(out_array(&o, "float32", n, samples)?)),
+        (true, Some(o)) => Some(ForceArray::F64(out_array(&o, "float64", n, samples)?)),
+        (true, None) if single => Some(ForceArray::F32(PyArray2::zeros(py, [n, samples], false))),
+        (true, None) => Some(ForceArray::F64(PyArray2::zeros(py, [n, samples], false))),
     };
     let mut force_rw = match force.as_ref() {
-        Some(f) => Some(f.try_readwrite().map_err(|e| PyValueError::new_err(format!("sweep: `out`: {e}")))?),
+        Some(ForceArray::F64(f)) => Some(ForceWrite::F64(f.try_readwrite().map_err(write_error)?)),
+        Some(ForceArray::F32(f)) => Some(ForceWrite::F32(f.try_readwrite().map_err(write_error)?)),
         None => None,
     };
     let mut run_metrics = if metrics { vec![nan_metrics(); n] } else { Vec::new() };
     let buffers = SweepBuffers {
         force: match force_rw.as_mut() {
-            Some(rw) => Some(rw.as_slice_mut().map_err(|e| PyValueError::new_err(e.to_string()))?),
+            Some(ForceWrite::F64(rw)) => Some(Traces::F64(rw.as_slice_mut().map_err(write_error)?)),
+            Some(ForceWrite::F32(rw)) => Some(Traces::F32(rw.as_slice_mut().map_err(write_error)?)),
             None => None,
         },
         metrics: metrics.then_some(run_metrics.as_mut_slice()),
@@ -150,8 +185,10 @@ pub(crate) fn sweep_step<'py>(
     } as f64
         * 1e-9;
     d.set_item("period", period)?;
-    if let Some(f) = force {
-        d.set_item("force", f)?;
+    match force {
+        Some(ForceArray::F64(f)) => d.set_item("force", f)?,
+        Some(ForceArray::F32(f)) => d.set_item("force", f)?,
+        None => {}
     }
     if metrics {
         let col = |f: fn(&RunMetrics) -> f64| PyArray1::from_vec(py, run_metrics.iter().map(f).collect());

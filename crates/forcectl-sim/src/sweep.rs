@@ -32,6 +32,14 @@
 //! its own fine-step scheduler) runs are not batched: each is one call of
 //! [`run_step`], and only the threads apply.
 //!
+//! # Precision of the traces
+//!
+//! Runs are simulated in `f64`. [`sweep_step_into`] stores the traces as
+//! they are ([`Traces::F64`]) or rounded to `f32` ([`Traces::F32`]: a batch
+//! is simulated into a per-worker buffer that stays in cache, its metrics
+//! computed from it, then rounded into the output), which halves the memory
+//! written.
+//!
 //! # Threads, progress, cancellation
 //!
 //! Batches are distributed over a rayon pool of [`SweepOptions::threads`]
@@ -307,7 +315,7 @@ pub fn sweep_step(
     let mut force = if options.traces { vec![0.0; n * samples] } else { Vec::new() };
     let mut metrics = if options.metrics { vec![EMPTY; n] } else { Vec::new() };
     let buffers = SweepBuffers {
-        force: options.traces.then_some(force.as_mut_slice()),
+        force: options.traces.then_some(Traces::F64(force.as_mut_slice())),
         metrics: options.metrics.then_some(metrics.as_mut_slice()),
     };
     sweep_step_into(base, runs, options.threads, control, buffers)?;
@@ -319,9 +327,83 @@ pub fn sweep_step(
 #[derive(Debug, Default)]
 pub struct SweepBuffers<'a> {
     /// `runs × samples` forces, row-major (see [`SweepOutput::force`]).
-    pub force: Option<&'a mut [f64]>,
+    pub force: Option<Traces<'a>>,
     /// One entry per run.
     pub metrics: Option<&'a mut [RunMetrics]>,
+}
+
+/// The force traces of a sweep, `runs × samples`, row-major, in double or
+/// single precision.
+///
+/// The simulation runs in `f64` either way, and the metrics are computed
+/// from the `f64` traces; [`Traces::F32`] only rounds what is stored, to the
+/// nearest `f32` (a relative 6e-8, far below any force sensor's
+/// resolution). It halves the memory a sweep writes: 40 MB instead of 80 MB
+/// for 10 000 runs of 1000 samples, which is most of the time a sweep into
+/// fresh memory takes.
+#[derive(Debug)]
+pub enum Traces<'a> {
+    /// As simulated.
+    F64(&'a mut [f64]),
+    /// Rounded to single precision.
+    F32(&'a mut [f32]),
+}
+
+impl Traces<'_> {
+    /// Number of values (`runs × samples`).
+    pub fn len(&self) -> usize {
+        match self {
+            Self::F64(f) => f.len(),
+            Self::F32(f) => f.len(),
+        }
+    }
+
+    /// Whether there is no value.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The traces in chunks of `chunk` values (the last may be shorter).
+    fn chunks(&mut self, chunk: usize) -> Vec<TraceRows<'_>> {
+        match self {
+            Self::F64(f) => f.chunks_mut(chunk).map(TraceRows::F64).collect(),
+            Self::F32(f) => f.chunks_mut(chunk).map(TraceRows::F32).collect(),
+        }
+    }
+}
+
+/// One chunk of [`Traces`]: a batch's rows, or one run's.
+#[derive(Debug, Default)]
+enum TraceRows<'a> {
+    /// No traces kept.
+    #[default]
+    None,
+    F64(&'a mut [f64]),
+    F32(&'a mut [f32]),
+}
+
+impl TraceRows<'_> {
+    /// The `f64` rows to simulate into: these rows themselves, or `scratch`
+    /// (resized to `len`) when they are absent or in single precision.
+    fn simulate_into<'s>(&'s mut self, scratch: &'s mut Vec<f64>, len: usize) -> &'s mut [f64] {
+        match self {
+            Self::F64(rows) => rows,
+            Self::None | Self::F32(_) => {
+                scratch.resize(len, 0.0);
+                &mut scratch[..len]
+            }
+        }
+    }
+
+    /// Writes `values` into these rows (as far as both go), rounded to the
+    /// nearest `f32` in single precision.
+    fn fill(&mut self, values: &[f64]) {
+        match self {
+            Self::F64(rows) => rows.iter_mut().zip(values).for_each(|(r, &x)| *r = x),
+            Self::F32(rows) => rows.iter_mut().zip(values).for_each(|(r, &x)| *r = x as f32),
+            Self::None => {}
+        }
+    }
 }
 
 /// [`sweep_step`] into buffers the caller owns (e.g. arrays of another
@@ -440,8 +522,8 @@ impl Job<'_> {
         // traces each worker fills a scratch buffer of its own.
         let row_chunk = if self.options.traces { L * samples } else { 0 };
         let metric_chunk = if self.options.metrics { L } else { 0 };
-        let mut force_chunks: Vec<&mut [f64]> = match (&mut out.force, row_chunk) {
-            (Some(f), 1..) => f.chunks_mut(row_chunk).collect(),
+        let mut force_chunks: Vec<TraceRows<'_>> = match (&mut out.force, row_chunk) {
+            (Some(f), 1..) => f.chunks(row_chunk),
             _ => Vec::new(),
         };
         let mut metric_chunks: Vec<&mut [RunMetrics]> = match (&mut out.metrics, metric_chunk) {
@@ -452,23 +534,26 @@ impl Job<'_> {
         metric_chunks.resize_with(batches, Default::default);
         let work: Vec<_> = force_chunks.into_iter().zip(metric_chunks).enumerate().collect();
         let need_rows = self.options.traces || self.options.metrics;
-        work.into_par_iter().try_for_each_init(
-            || vec![0.0; if self.options.traces { 0 } else { L * samples }],
-            |scratch, (b, (force_rows, metric_rows))| {
-                if self.control.is_cancelled() {
-                    return Err(self.cancelled());
-                }
-                let first = b * L;
-                let lanes = L.min(n - first);
-                let rows: &mut [f64] = if self.options.traces { force_rows } else { scratch.as_mut_slice() };
-                let losses = self.batch_dispatch::<L>(&tf.num, &tf.den, first, lanes, rows, need_rows);
-                for (l, m) in metric_rows.iter_mut().enumerate().take(lanes) {
-                    *m = self.metrics(first + l, &rows[l * samples..(l + 1) * samples], losses[l]);
-                }
-                self.control.done.fetch_add(lanes, Ordering::Relaxed);
-                Ok(())
-            },
-        )
+        work.into_par_iter().try_for_each_init(Vec::new, |scratch, (b, (mut force_rows, metric_rows))| {
+            if self.control.is_cancelled() {
+                return Err(self.cancelled());
+            }
+            let first = b * L;
+            let lanes = L.min(n - first);
+            // Without traces, or with single-precision ones, each worker
+            // simulates into a scratch buffer of its own (one batch of
+            // rows, which stays in cache until it is stored).
+            let rows = force_rows.simulate_into(scratch, L * samples);
+            let losses = self.batch_dispatch::<L>(&tf.num, &tf.den, first, lanes, rows, need_rows);
+            for (l, m) in metric_rows.iter_mut().enumerate().take(lanes) {
+                *m = self.metrics(first + l, &rows[l * samples..(l + 1) * samples], losses[l]);
+            }
+            if let TraceRows::F32(_) = force_rows {
+                force_rows.fill(scratch);
+            }
+            self.control.done.fetch_add(lanes, Ordering::Relaxed);
+            Ok(())
+        })
     }
 
     /// One batch: runs `first .. first + lanes` (padded to `L` with copies of
@@ -635,8 +720,8 @@ impl Job<'_> {
     /// One [`run_step`] per run (plants that are not batched).
     fn one_by_one(&self, n: usize, out: &mut SweepBuffers<'_>) -> Result<(), SweepError> {
         let samples = self.samples;
-        let mut rows: Vec<&mut [f64]> = match &mut out.force {
-            Some(f) if samples > 0 => f.chunks_mut(samples).collect(),
+        let mut rows: Vec<TraceRows<'_>> = match &mut out.force {
+            Some(f) if samples > 0 => f.chunks(samples),
             _ => Vec::new(),
         };
         rows.resize_with(n, Default::default);
@@ -645,14 +730,13 @@ impl Job<'_> {
             None => Vec::new(),
         };
         metrics.resize_with(n, || None);
-        rows.into_par_iter().zip(metrics).enumerate().try_for_each(|(i, (row, metric))| {
+        rows.into_par_iter().zip(metrics).enumerate().try_for_each(|(i, (mut row, metric))| {
             if self.control.is_cancelled() {
                 return Err(self.cancelled());
             }
             let res = run_step(&scenario_of(self.base, self.runs, i)).map_err(|e| SweepError::Config(e.at_axis(i)))?;
             let force = res.trace.column("force_n").unwrap_or_default();
-            let len = row.len().min(force.len());
-            row[..len].copy_from_slice(&force[..len]);
+            row.fill(force);
             if let Some(m) = metric {
                 *m = RunMetrics {
                     rise_time: res.metrics.rise_time.unwrap_or(f64::NAN),

@@ -6,7 +6,7 @@ use forcectl::Rule;
 use forcectl_sim::plant::TfPlant;
 use forcectl_sim::scenario::{SplitJoint, StepPlant, StepScenario, run_step};
 use forcectl_sim::sweep::{
-    LANES, RunMetrics, StepRuns, SweepBuffers, SweepControl, SweepError, SweepOptions, sweep_shape, sweep_step,
+    LANES, RunMetrics, StepRuns, SweepBuffers, SweepControl, SweepError, SweepOptions, Traces, sweep_shape, sweep_step,
     sweep_step_into,
 };
 use proptest::prelude::*;
@@ -166,6 +166,28 @@ fn traces_and_metrics_are_optional_and_agree_when_present() {
     assert_eq!(traces_only.force, all.force);
 }
 
+/// Single-precision traces are the double-precision ones rounded to the
+/// nearest `f32`, and the metrics are the same bit for bit (they come from
+/// the `f64` traces), on the batched plant and on the joint run one by one.
+#[test]
+fn single_precision_traces_are_the_double_ones_rounded_and_keep_the_metrics() {
+    let tf = StepScenario { duration_ns: 1_000_000_000, ..StepScenario::seed1() };
+    let joint = StepScenario { plant: StepPlant::Joint(SplitJoint::seed1()), duration_ns: 100_000_000, ..tf.clone() };
+    let mut small = Grid::new(2);
+    small.gain = vec![2e-4, 8e-4];
+    for (base, grid) in [(tf, Grid::new(2 * LANES + 3)), (joint, small)] {
+        let double = sweep_step(&base, &grid.runs(), SweepOptions::default(), &SweepControl::new()).unwrap();
+        let mut force = vec![f32::NAN; double.runs * double.samples];
+        let mut metrics = vec![metrics_of(&run_step(&base).unwrap()); double.runs];
+        let buffers = SweepBuffers { force: Some(Traces::F32(&mut force)), metrics: Some(&mut metrics) };
+        sweep_step_into(&base, &grid.runs(), 2, &SweepControl::new(), buffers).unwrap();
+        let first_diff = force.iter().zip(&double.force).position(|(&s, &d)| s.to_bits() != (d as f32).to_bits());
+        assert_eq!(first_diff, None, "a trace value is not the f64 one rounded");
+        assert!(double.force.iter().any(|&d| d as f32 as f64 != d), "the traces should need rounding");
+        assert!(metrics.iter().zip(&double.metrics).all(|(a, b)| same_metrics(a, b)));
+    }
+}
+
 #[test]
 fn a_refused_run_is_named_by_its_index_and_its_error_is_run_steps() {
     let mut grid = Grid::new(20);
@@ -208,9 +230,14 @@ fn parameter_lengths_and_buffers_are_checked() {
     let runs = StepRuns { stiffness: &[350.0], ..bad };
     assert_eq!(sweep_shape(&base, &runs).unwrap(), (3, 300));
     let mut short = vec![0.0; 10];
-    let buffers = SweepBuffers { force: Some(&mut short), metrics: None };
+    let buffers = SweepBuffers { force: Some(Traces::F64(&mut short)), metrics: None };
     let Err(SweepError::Config(e)) = sweep_step_into(&base, &runs, 0, &SweepControl::new(), buffers) else { panic!() };
     assert_eq!((e.field, e.value), ("force.len", 10.0));
+    let mut short = vec![0.0f32; 901];
+    let buffers = SweepBuffers { force: Some(Traces::F32(&mut short)), metrics: None };
+    let Err(SweepError::Config(e)) = sweep_step_into(&base, &runs, 0, &SweepControl::new(), buffers) else { panic!() };
+    assert_eq!((e.field, e.value), ("force.len", 901.0));
+    assert!(short.iter().all(|&x| x == 0.0), "nothing is written when a buffer is refused");
 }
 
 #[test]

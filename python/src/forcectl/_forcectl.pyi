@@ -1043,6 +1043,7 @@ def sweep_step(
     metrics: bool = True,
     progress: Optional[Callable[[int, int], object]] = None,
     interval: float = 0.05,
-    out: Optional[npt.NDArray[np.float64]] = None,
+    out: Optional[npt.NDArray[np.floating[Any]]] = None,
+    single: bool = False,
 ) -> Dict[str, Any]:
     """The batched sweep on flat per-run arrays (use :func:`forcectl.sweep`)."""

@@ -67,8 +67,9 @@ class SweepResult:
     time : ndarray
         Sample times, s.
     force : ndarray or None
-        The force the law sees, N, shaped ``shape + (samples,)``; ``None`` if
-        the sweep ran with ``traces=False``.
+        The force the law sees, N, shaped ``shape + (samples,)``, ``float64``
+        or (with ``dtype=numpy.float32``) ``float32``; ``None`` if the sweep
+        ran with ``traces=False``.
     metrics : Frame or None
         One array of shape ``shape`` per metric: ``rise_time`` (s),
         ``overshoot_pct`` (%), ``settling_time`` (s), ``steady_state_error``
@@ -90,7 +91,7 @@ class SweepResult:
         self.period: float = float(raw["period"])
         self.time = np.arange(samples) * self.period
         force = raw.get("force")
-        self.force: Optional[npt.NDArray[np.float64]] = None if force is None else force.reshape(shape + (samples,))
+        self.force: Optional[npt.NDArray[np.floating[Any]]] = None if force is None else force.reshape(shape + (samples,))
         if "overshoot_pct" in raw:
             self.metrics: Optional[Frame] = Frame({m: raw[m].reshape(shape) for m in METRICS})
         else:
@@ -121,6 +122,21 @@ class SweepResult:
         return f"SweepResult({axes}, samples={len(self.time)})"
 
 
+def _trace_dtype(out: Any, dtype: npt.DTypeLike) -> np.dtype[Any]:
+    """The dtype of a sweep's traces, from ``out`` and ``dtype``."""
+    if out is not None and not (isinstance(out, np.ndarray) and out.dtype in (np.float64, np.float32)):
+        got = out.dtype if isinstance(out, np.ndarray) else type(out).__name__
+        raise TypeError(f"out: expected a float64 or float32 ndarray, got {got}")
+    if dtype is None:
+        return np.dtype(np.float64) if out is None else out.dtype
+    kind = np.dtype(dtype)
+    if kind not in (np.float64, np.float32):
+        raise ValueError(f"sweep: `dtype` is {kind}, must be float64 or float32")
+    if out is not None and out.dtype != kind:
+        raise ValueError(f"sweep: `dtype` is {kind} but `out` is {out.dtype}: give one of them, or both alike")
+    return kind
+
+
 def sweep(
     plant: Union[TfPlant, SplitJoint, None] = None,
     *,
@@ -140,7 +156,8 @@ def sweep(
     progress: Optional[bool] = None,
     callback: Optional[Callable[[int, int], object]] = None,
     interval: float = 0.1,
-    out: Optional[npt.NDArray[np.float64]] = None,
+    out: Optional[npt.NDArray[np.floating[Any]]] = None,
+    dtype: npt.DTypeLike = None,
 ) -> SweepResult:
     """Runs the force step of :func:`forcectl.step_response` over many parameter values.
 
@@ -178,12 +195,19 @@ def sweep(
     interval : float
         Seconds between progress updates (and checks for Ctrl-C).
     out : ndarray, optional
-        Where the traces go instead of a new array: ``float64``,
-        C-contiguous, ``runs × samples`` elements (the ``force`` of an
-        earlier sweep of the same size will do). Repeated sweeps then skip
-        allocating and faulting in fresh memory (80 MB for 10 000 runs of
-        1000 samples, as long as the simulation itself); the result's
+        Where the traces go instead of a new array: ``float64`` or
+        ``float32``, C-contiguous, ``runs × samples`` elements (the ``force``
+        of an earlier sweep of the same size will do). Repeated sweeps then
+        skip allocating and faulting in fresh memory (80 MB for 10 000 runs
+        of 1000 samples, as long as the simulation itself); the result's
         ``force`` is a view of ``out``.
+    dtype : {None, numpy.float64, numpy.float32}
+        The precision of the stored traces (default: ``out``'s, else
+        ``float64``). The runs are simulated, and their metrics computed, in
+        ``float64`` either way; ``float32`` rounds the stored forces to a
+        relative 6e-8 and halves the memory the sweep writes (40 MB for
+        10 000 runs of 1000 samples), which makes a sweep into a fresh array
+        about as fast as one into ``out``.
 
     Returns
     -------
@@ -195,9 +219,10 @@ def sweep(
         A run's parameter breaks its rule; the message names it, its value and
         the run (in the flat order of the grid).
     TypeError
-        ``out`` is not a ``float64`` ndarray.
+        ``out`` is not a ``float64`` or ``float32`` ndarray.
     ValueError
-        ``out`` is not C-contiguous or writeable, or has the wrong size.
+        ``out`` is not C-contiguous or writeable, or has the wrong size;
+        ``dtype`` is neither ``float64`` nor ``float32``, or not ``out``'s.
     KeyboardInterrupt
         Ctrl-C during the sweep: the workers stop after their current batch.
     """
@@ -249,9 +274,8 @@ def sweep(
 
     runs = int(np.prod(shape))
     out2 = None
+    kind = _trace_dtype(out, dtype)
     if out is not None:
-        if not isinstance(out, np.ndarray) or out.dtype != np.float64:
-            raise TypeError(f"out: expected a float64 ndarray, got {type(out).__name__}")
         if not out.flags.c_contiguous:
             raise ValueError("sweep: `out` must be C-contiguous (a reshape would copy and the traces be lost)")
         if out.size % runs != 0 or out.size == 0:
@@ -267,6 +291,7 @@ def sweep(
         progress=report if (bar is not None or callback is not None) else None,
         interval=interval,
         out=out2,
+        single=kind == np.float32,
         **flat,
     )
     return SweepResult({k: v for k, v in swept.items()} if grid else {}, shape, params, raw)
