@@ -4,7 +4,6 @@ use nalgebra::SVector;
 
 use crate::Scalar;
 use crate::error::{ConfigError, Rule};
-use crate::scalar::all_finite;
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("StateVariableFilter");
@@ -81,15 +80,12 @@ impl<T: Scalar, const N: usize> StateVariableFilter<T, N> {
     /// channel untouched.
     #[inline]
     pub fn step(&mut self, u: &SVector<T, N>) -> SVector<T, N> {
-        // Every channel at once; the rare non-finite one is repaired after.
-        let y = self.y * self.p + (u - self.u_prev) * self.g;
-        if all_finite(y.iter()) {
-            (self.y, self.u_prev) = (y, *u);
-            return y;
-        }
         for i in 0..N {
-            if y[i].finite() {
-                (self.y[i], self.u_prev[i]) = (y[i], u[i]);
+            let ui = u[i];
+            let yi = self.p * self.y[i] + self.g * (ui - self.u_prev[i]);
+            if yi.finite() {
+                self.y[i] = yi;
+                self.u_prev[i] = ui;
             }
         }
         self.y
