@@ -339,8 +339,9 @@ pub struct SweepBuffers<'a> {
 /// from the `f64` traces; [`Traces::F32`] only rounds what is stored, to the
 /// nearest `f32` (a relative 6e-8, far below any force sensor's
 /// resolution). It halves the memory a sweep writes: 40 MB instead of 80 MB
-/// for 10 000 runs of 1000 samples, which is most of the time a sweep into
-/// fresh memory takes.
+/// for 10 000 runs of 1000 samples, whose first touch is much of the time a
+/// sweep into fresh memory takes (how much varies with the host:
+/// BENCHMARKS.md).
 #[derive(Debug)]
 pub enum Traces<'a> {
     /// As simulated.

@@ -206,8 +206,8 @@ def sweep(
         ``float64``). The runs are simulated, and their metrics computed, in
         ``float64`` either way; ``float32`` rounds the stored forces to a
         relative 6e-8 and halves the memory the sweep writes (40 MB for
-        10 000 runs of 1000 samples), which makes a sweep into a fresh array
-        about as fast as one into ``out``.
+        10 000 runs of 1000 samples), which in most runs shortens a sweep
+        into a fresh array.
 
     Returns
     -------
