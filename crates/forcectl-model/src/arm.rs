@@ -55,18 +55,31 @@ pub fn load_arm<const N: usize>(
     base: &str,
     tip: &str,
 ) -> Result<Arm<N>, ModelError> {
-    let read = |path: &Path| {
+    let (urdf, params) = (ModelFile::read(urdf.as_ref())?, ModelFile::read(params.as_ref())?);
+    arm_from_str(urdf.text(), params.text(), base, tip)
+}
+
+/// A model file read into memory, named by its path.
+#[derive(Clone, Debug)]
+pub struct ModelFile {
+    file: String,
+    text: String,
+}
+
+impl ModelFile {
+    /// Reads `path` (error: [`ModelError::Io`] naming it).
+    pub fn read(path: &Path) -> Result<Self, ModelError> {
         let file = path.display().to_string();
-        std::fs::read_to_string(path).map(|text| (file.clone(), text)).map_err(|source| ModelError::Io { file, source })
-    };
-    let (urdf_file, urdf_text) = read(urdf.as_ref())?;
-    let (params_file, params_text) = read(params.as_ref())?;
-    arm_from_str(
-        ModelText { file: &urdf_file, text: &urdf_text },
-        ModelText { file: &params_file, text: &params_text },
-        base,
-        tip,
-    )
+        match std::fs::read_to_string(path) {
+            Ok(text) => Ok(Self { file, text }),
+            Err(source) => Err(ModelError::Io { file, source }),
+        }
+    }
+
+    /// Its name and text, for [`arm_from_str`].
+    pub fn text(&self) -> ModelText<'_> {
+        ModelText { file: &self.file, text: &self.text }
+    }
 }
 
 /// The text of a model file and the name errors give it.

@@ -66,7 +66,7 @@ pub use chain::{Chain, ChainError, ChainRule, Frames, Joint, JointKind, Limits, 
 pub use ik::{IkConfig, IkError, pose_error};
 
 #[cfg(feature = "std")]
-pub use arm::{Arm, ModelText, arm_from_str, load_arm};
+pub use arm::{Arm, ModelFile, ModelText, arm_from_str, load_arm};
 #[cfg(feature = "std")]
 pub use error::ModelError;
 #[cfg(feature = "std")]

@@ -2,7 +2,7 @@
 //! with six joints, built from a URDF and a parameter file (by default the
 //! UR3 of `models/`), optionally pressing its ball tool on a plane.
 
-use forcectl_model::{Arm, ModelText, arm_from_str};
+use forcectl_model::{Arm, ModelFile, arm_from_str};
 use forcectl_sim::env::geometry::{Environment, SurfaceContact, SurfaceContactConfig, Workpiece};
 use forcectl_sim::plant::{ElasticArm, ElasticArmConfig};
 use forcectl_sim::robot::{models, ur3};
@@ -92,15 +92,12 @@ impl PyElasticArm {
         let model: Arm<6> = match (urdf, params) {
             (None, None) => arm_from_str::<6>(models::UR3_URDF, models::UR3_PARAMS, base, tip),
             (urdf, params) => {
-                let text = |p: &Option<std::path::PathBuf>, built_in: ModelText<'static>| match p {
-                    Some(p) => std::fs::read_to_string(p)
-                        .map(|t| (p.display().to_string(), t))
-                        .map_err(|source| forcectl_model::ModelError::Io { file: p.display().to_string(), source }),
-                    None => Ok((built_in.file.to_string(), built_in.text.to_string())),
-                };
-                text(&urdf, models::UR3_URDF).and_then(|(uf, ut)| {
-                    let (pf, pt) = text(&params, models::UR3_PARAMS)?;
-                    arm_from_str::<6>(ModelText { file: &uf, text: &ut }, ModelText { file: &pf, text: &pt }, base, tip)
+                let read = |p: Option<&std::path::Path>| p.map(ModelFile::read).transpose();
+                read(urdf.as_deref()).and_then(|u| {
+                    let p = read(params.as_deref())?;
+                    let urdf = u.as_ref().map_or(models::UR3_URDF, ModelFile::text);
+                    let params = p.as_ref().map_or(models::UR3_PARAMS, ModelFile::text);
+                    arm_from_str::<6>(urdf, params, base, tip)
                 })
             }
         }

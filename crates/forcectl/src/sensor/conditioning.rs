@@ -188,8 +188,7 @@ impl<T: Scalar, const M: usize> Conditioner<T, M> {
         // looked up only when one did.
         let mut good = all_finite(y.iter());
         for i in 0..M {
-            let stuck = self.stuck_samples != 0 && self.run[i] >= self.stuck_samples;
-            good &= (raw[i].abs() <= self.range[i]) & !stuck;
+            good &= (raw[i].abs() <= self.range[i]) & !self.stuck(i);
         }
         if !good {
             return Conditioned { value: self.last, fault: self.first_fault(raw, &y) };
@@ -214,6 +213,13 @@ impl<T: Scalar, const M: usize> Conditioner<T, M> {
         Conditioned { value: self.last, fault: None }
     }
 
+    /// Whether channel `i < M` has read the same value `stuck_samples` times
+    /// in a row (never with the check disabled by 0).
+    #[inline(always)]
+    fn stuck(&self, i: usize) -> bool {
+        self.stuck_samples != 0 && self.run[i] >= self.stuck_samples
+    }
+
     /// The fault of the first failing channel of a sample (raw `raw`,
     /// corrected `y`): not finite, out of range, or stuck, in that order.
     #[cold]
@@ -225,7 +231,7 @@ impl<T: Scalar, const M: usize> Conditioner<T, M> {
                 Some(SensorFault::NotFinite { channel: i })
             } else if x.abs() > self.range[i] {
                 Some(SensorFault::OutOfRange { channel: i })
-            } else if self.stuck_samples != 0 && self.run[i] >= self.stuck_samples {
+            } else if self.stuck(i) {
                 Some(SensorFault::Stuck { channel: i })
             } else {
                 None
