@@ -78,9 +78,9 @@ proptest! {
         prop_assert_eq!(k12, k14);
     }
 
-    /// Eq. 14 under a preload f0: deflect the joints by ±dq from a pose where
-    /// the springs balance f0 (τ0 = J(q)ᵀ f0); the new balancing wrench is
-    /// f± = J(q±dq)⁻ᵀ (τ0 ± K_q dq). The measured stiffness Δf/Δx is eq. 14
+    /// Eq. 14 under a preload f0: deflect the joints by ±dq and ±2 dq
+    /// (|dq| = 1e-4 rad) from a pose where the springs balance f0 (τ0 =
+    /// J(q)ᵀ f0); the new balancing wrench is f± = J(q±dq)⁻ᵀ (τ0 ± K_q dq). The measured stiffness Δf/Δx is eq. 14
     /// (relative 1e-6), not eq. 12, which misses it by the geometric term
     /// (10× larger error at least, for a preload of more than 20 N).
     #[test]
@@ -89,11 +89,17 @@ proptest! {
         let j = arm.chain.jacobian(&q);
         prop_assume!(cond(&j) < 1e3 && f0.fixed_rows::<3>(0).norm() > 20.0);
         let k_q = arm.params.stiffness_matrix();
-        let dq = V6::from(dir).normalize() * 1e-6;
+        let dq = V6::from(dir).normalize() * 1e-4;
         let tau0 = j.transpose() * f0;
         let balance = |q: &V6, tau: &V6| arm.chain.jacobian(q).transpose().lu().solve(tau).unwrap();
-        let df = (balance(&(q + dq), &(tau0 + k_q * dq)) - balance(&(q - dq), &(tau0 - k_q * dq))) / 2.0;
-        let dx = central_dx(&arm.chain, &q, &dq);
+        // Richardson's combination of the central differences at dq and 2 dq,
+        // (8 c(dq) − c(2 dq)) / 6: error O(|dq|⁵) instead of O(|dq|³), so
+        // that dq can be large enough for rounding not to matter (with plain
+        // central differences at 1e-6 rad, rounding amplified by cond(J) up
+        // to 1e3 reached 1.1e-6 at some poses).
+        let central_df = |dq: &V6| (balance(&(q + dq), &(tau0 + k_q * dq)) - balance(&(q - dq), &(tau0 - k_q * dq))) / 2.0;
+        let df = (central_df(&dq) * 8.0 - central_df(&(dq * 2.0))) / 6.0;
+        let dx = (central_dx(&arm.chain, &q, &dq) * 8.0 - central_dx(&arm.chain, &q, &(dq * 2.0))) / 6.0;
         let k14 = cartesian_stiffness_loaded_at(&arm.chain, &q, &k_q, &f0).unwrap();
         let k12 = cartesian_stiffness_at(&arm.chain, &q, &k_q).unwrap();
         let e14 = rel(&(k14 * dx), &df, 0.0);
