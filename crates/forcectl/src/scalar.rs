@@ -34,9 +34,14 @@ pub trait Scalar: RealField + Copy + Default + SubsetOf<f64> {
     }
 
     /// True when the value is neither NaN nor infinite.
+    ///
+    /// As a compare of `|x|` with the largest finite value (NaN compares
+    /// false) rather than `is_finite`, which LLVM lowers to integer tests of
+    /// the exponent bits: a move to an integer register and four integer
+    /// operations instead of one floating-point compare.
     #[inline(always)]
     fn finite(self) -> bool {
-        nalgebra::ComplexField::is_finite(&self)
+        self.abs() <= Self::max_value().unwrap_or_else(Self::zero)
     }
 }
 
@@ -56,7 +61,40 @@ pub(crate) fn all_finite<'a, T: Scalar>(values: impl IntoIterator<Item = &'a T>)
 
 #[cfg(test)]
 mod tests {
-    use super::all_finite;
+    use super::{Scalar, all_finite};
+
+    #[test]
+    fn finite_is_is_finite_for_every_kind_of_value() {
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for x in special {
+            assert_eq!(Scalar::finite(x), x.is_finite(), "{x:e}");
+            assert_eq!(Scalar::finite(x as f32), (x as f32).is_finite(), "{x:e}");
+        }
+        // Bit patterns of every exponent and sign (splitmix64), NaN payloads
+        // and subnormals included.
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..200_000 {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^= z >> 31;
+            let (x, y) = (f64::from_bits(z), f32::from_bits(z as u32));
+            assert_eq!(Scalar::finite(x), x.is_finite(), "{z:#x}");
+            assert_eq!(Scalar::finite(y), y.is_finite(), "{:#x}", z as u32);
+        }
+    }
 
     #[test]
     fn all_finite_is_false_exactly_when_one_value_is_not_finite() {

@@ -2,8 +2,10 @@
 //! arbitrary inputs (NaN, ±inf, huge finite values included), with gain
 //! changes and engages in between, no step panics, every output is finite and
 //! within its magnitude and rate limits, and an axis with a non-finite input
-//! holds its output.
+//! holds its output; and the adaptive law's one-pass retune and step is the
+//! retune then the step.
 
+use forcectl::law::{AdaptableGain, ForceLaw, LawInput};
 use forcectl::{
     IncrementalPi, IncrementalPiConfig, OuterGains, OuterInput, OuterLaw, OuterLawConfig, OutputLimits, Scalar,
 };
@@ -101,35 +103,41 @@ fn check_limits<T: Scalar>(
     Ok(())
 }
 
-fn run_outer<T: Scalar>(cfg: OuterLawConfig<f64, N>, ops: &[(Op, OuterInput<f64, N>)]) -> Result<(), TestCaseError> {
-    let c = |g: &OuterGains<f64, N>| OuterGains {
-        kp: cast(&g.kp),
-        kd: cast(&g.kd),
-        ki: cast(&g.ki),
-        kv: cast(&g.kv),
-        kff: cast(&g.kff),
-    };
-    let l = OutputLimits {
-        max: cast(&cfg.limits.max),
-        max_rate: cast(&cfg.limits.max_rate),
-        period: T::of(cfg.limits.period),
-    };
-    let cfg = OuterLawConfig {
-        gains: c(&cfg.gains),
+/// `cfg` in the precision `T`.
+fn cast_config<T: Scalar>(cfg: &OuterLawConfig<f64, N>) -> OuterLawConfig<T, N> {
+    OuterLawConfig {
+        gains: cast_gains(&cfg.gains),
         integral_max: cast(&cfg.integral_max),
         transfer_time_constant: T::of(cfg.transfer_time_constant),
-        limits: l,
-    };
+        limits: OutputLimits {
+            max: cast(&cfg.limits.max),
+            max_rate: cast(&cfg.limits.max_rate),
+            period: T::of(cfg.limits.period),
+        },
+    }
+}
+
+fn cast_gains<T: Scalar>(g: &OuterGains<f64, N>) -> OuterGains<T, N> {
+    OuterGains { kp: cast(&g.kp), kd: cast(&g.kd), ki: cast(&g.ki), kv: cast(&g.kv), kff: cast(&g.kff) }
+}
+
+fn cast_input<T: Scalar>(x: &OuterInput<f64, N>) -> OuterInput<T, N> {
+    OuterInput { force_ref: cast(&x.force_ref), force: cast(&x.force), velocity: cast(&x.velocity) }
+}
+
+fn run_outer<T: Scalar>(cfg: OuterLawConfig<f64, N>, ops: &[(Op, OuterInput<f64, N>)]) -> Result<(), TestCaseError> {
+    let cfg = cast_config::<T>(&cfg);
+    let l = cfg.limits;
     // f32 may round a tiny period or rate to a product that is still valid;
     // every configuration drawn here is valid in both precisions.
     let mut law = OuterLaw::<T, N>::new(cfg).map_err(|e| TestCaseError::fail(e.to_string()))?;
     for (op, x) in ops {
-        let x = OuterInput { force_ref: cast(&x.force_ref), force: cast(&x.force), velocity: cast(&x.velocity) };
+        let x = cast_input(x);
         let prev = *law.output();
         let (u, rate_applies) = match op {
             Op::Step => (law.step(&x), true),
             Op::SetGains(g) => {
-                law.set_gains(&c(g)).map_err(|e| TestCaseError::fail(e.to_string()))?;
+                law.set_gains(&cast_gains(g)).map_err(|e| TestCaseError::fail(e.to_string()))?;
                 prop_assert_eq!(law.output(), &prev, "set_gains moved the output");
                 (law.step(&x), true)
             }
@@ -145,6 +153,37 @@ fn run_outer<T: Scalar>(cfg: OuterLawConfig<f64, N>, ops: &[(Op, OuterInput<f64,
             prop_assert!(law.integral()[i].finite() && law.transfer_offset()[i].finite());
             prop_assert!(law.integral()[i].abs() <= cfg.integral_max[i]);
         }
+    }
+    Ok(())
+}
+
+/// The adaptive law's one pass, [`AdaptableGain::step_at_loop_gain`], and
+/// the two passes it replaces, `set_loop_gain` then `step`, leave the same
+/// state and give the same output, bit for bit, whatever the gains offered.
+fn run_one_pass<T: Scalar>(
+    cfg: OuterLawConfig<f64, N>,
+    ticks: &[(SVector<f64, N>, OuterInput<f64, N>)],
+) -> Result<(), TestCaseError> {
+    let mut one = OuterLaw::<T, N>::new(cast_config(&cfg)).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let mut two = one;
+    let bits = |v: &SVector<T, N>| v.map(|x| x.to_f64().to_bits());
+    for (k, (gain, x)) in ticks.iter().enumerate() {
+        let (gain, x) = (cast::<T>(gain), cast_input::<T>(x));
+        let input = LawInput {
+            force_ref: x.force_ref,
+            force: x.force,
+            velocity: x.velocity,
+            position: SVector::zeros(),
+            contact: [true; N],
+        };
+        let u = one.step_at_loop_gain(&gain, &input);
+        two.set_loop_gain(&gain);
+        let w = ForceLaw::step(&mut two, &input);
+        prop_assert_eq!(bits(&u), bits(&w), "tick {}: output", k);
+        prop_assert_eq!(one.gains(), two.gains(), "tick {}: gains", k);
+        prop_assert_eq!(bits(one.integral()), bits(two.integral()), "tick {}: integral", k);
+        prop_assert_eq!(bits(one.transfer_offset()), bits(two.transfer_offset()), "tick {}: offset", k);
+        prop_assert_eq!(one.saturation(), two.saturation(), "tick {}: saturation", k);
     }
     Ok(())
 }
@@ -190,6 +229,18 @@ proptest! {
     ) {
         run_outer::<f64>(cfg, &ops)?;
         run_outer::<f32>(cfg, &ops)?;
+    }
+
+    #[test]
+    fn one_pass_retune_and_step_is_the_two_passes(
+        cfg in outer_config(),
+        ticks in prop::collection::vec(
+            (vector(prop_oneof![4 => positive_gain(), 1 => any_value(), 1 => Just(0.0)]), input()),
+            1..40,
+        ),
+    ) {
+        run_one_pass::<f64>(cfg, &ticks)?;
+        run_one_pass::<f32>(cfg, &ticks)?;
     }
 
     #[test]

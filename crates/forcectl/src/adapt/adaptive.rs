@@ -42,7 +42,7 @@ pub struct Adaptive<T: Scalar, L, const N: usize> {
     gain: AdaptiveGain<T, N>,
 }
 
-impl<T: Scalar, L: ForceLaw<T, N> + AdaptableGain<T, N>, const N: usize> Adaptive<T, L, N> {
+impl<T: Scalar, L: AdaptableGain<T, N>, const N: usize> Adaptive<T, L, N> {
     /// Builds the estimator and the adaptive gain (each validates its own
     /// configuration) in front of `law`, whose loop gain is set to the
     /// adaptive gain's `initial_gain` at once.
@@ -91,13 +91,12 @@ impl<T: Scalar, L: ForceLaw<T, N> + AdaptableGain<T, N>, const N: usize> Adaptiv
     }
 }
 
-impl<T: Scalar, L: ForceLaw<T, N> + AdaptableGain<T, N>, const N: usize> ForceLaw<T, N> for Adaptive<T, L, N> {
+impl<T: Scalar, L: AdaptableGain<T, N>, const N: usize> ForceLaw<T, N> for Adaptive<T, L, N> {
     #[inline]
     fn step(&mut self, input: &LawInput<T, N>) -> SVector<T, N> {
         let estimate = self.estimator.step(&input.force, &input.position, &input.contact);
         let k_f = self.gain.step(&estimate, &self.estimator.has_data());
-        self.law.set_loop_gain(&k_f);
-        self.law.step(input)
+        self.law.step_at_loop_gain(&k_f, input)
     }
 
     fn engage(&mut self, command: &SVector<T, N>, input: &LawInput<T, N>) {

@@ -82,13 +82,11 @@ impl<T: Scalar, const N: usize> AdaptiveGain<T, N> {
         for i in 0..N {
             let k = estimate[i];
             let (lo, hi) = (self.cfg.gain_min[i], self.cfg.gain_max[i]);
-            let raw = if has_data[i] && k.finite() && k > T::zero() {
-                // Positive over positive: at worst +inf (a positive estimate
-                // so small that the quotient overflows), which clamps to hi.
-                self.cfg.k0[i] / k
-            } else {
-                self.cfg.initial_gain[i]
-            };
+            // `&`, not `&&`: one select instead of a branch per test.
+            let usable = has_data[i] & k.finite() & (k > T::zero());
+            // Positive over positive: at worst +inf (a positive estimate so
+            // small that the quotient overflows), which clamps to hi.
+            let raw = if usable { self.cfg.k0[i] / k } else { self.cfg.initial_gain[i] };
             let g = clamp(raw, lo, hi);
             self.saturated[i] = g != raw;
             self.gain[i] = g;

@@ -42,13 +42,27 @@ pub use gain::{AdaptiveGain, AdaptiveGainConfig};
 pub use stiffness::{Forgetting, StiffnessEstimator, StiffnessEstimatorConfig};
 
 /// `x` limited to `[lo, hi]` (`lo <= hi`, both finite); a NaN `x` gives `lo`.
-#[inline]
+/// Written as `max(x, lo)`, then `min(·, hi)`, in the operand order of SSE's
+/// `maxsd`/`minsd`: two instructions and no branch. `x == lo` gives `lo`,
+/// the same value (every bound of this module is positive, so not even the
+/// sign of a zero can differ).
+#[inline(always)]
 fn clamp<T: crate::Scalar>(x: T, lo: T, hi: T) -> T {
-    if x > hi {
-        hi
-    } else if x >= lo {
-        x
-    } else {
-        lo
+    let y = if x > lo { x } else { lo };
+    if y > hi { hi } else { y }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn clamp_limits_to_the_interval_and_sends_nan_to_the_lower_bound() {
+        let (lo, hi) = (0.5, 2.0);
+        for (x, want) in [(1.0, 1.0), (0.5, 0.5), (2.0, 2.0), (0.1, 0.5), (-3.0, 0.5), (7.0, 2.0)] {
+            assert_eq!(super::clamp(x, lo, hi), want, "{x}");
+        }
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(super::clamp(x, lo, hi), if x == f64::INFINITY { hi } else { lo }, "{x}");
+        }
+        assert_eq!(super::clamp(f32::NAN, 1e-3_f32, 1.0), 1e-3);
     }
 }

@@ -50,12 +50,20 @@ pub trait ForceLaw<T: Scalar, const N: usize> {
 
 /// A law whose loop gain `K_f` an adaptive controller may retune every main
 /// tick (seed 1 §2.3: `K_f = K_0 / K̂_se`). Retuning is bumpless.
-pub trait AdaptableGain<T: Scalar, const N: usize> {
+pub trait AdaptableGain<T: Scalar, const N: usize>: ForceLaw<T, N> {
     /// The current loop gain per axis.
     fn loop_gain(&self) -> SVector<T, N>;
     /// Sets the loop gain per axis (finite and `> 0`; an axis given anything
     /// else keeps its gain).
     fn set_loop_gain(&mut self, gain: &SVector<T, N>);
+    /// One step at the loop gain `gain`: [`set_loop_gain`](Self::set_loop_gain)
+    /// then [`ForceLaw::step`], with the same state and output; a law may
+    /// do both in one pass over the axes.
+    #[inline]
+    fn step_at_loop_gain(&mut self, gain: &SVector<T, N>, input: &LawInput<T, N>) -> SVector<T, N> {
+        self.set_loop_gain(gain);
+        self.step(input)
+    }
 }
 
 impl<T: Scalar, const N: usize> ForceLaw<T, N> for IncrementalPi<T, N> {
@@ -129,5 +137,10 @@ impl<T: Scalar, const N: usize> AdaptableGain<T, N> for OuterLaw<T, N> {
     #[inline]
     fn set_loop_gain(&mut self, gain: &SVector<T, N>) {
         self.scale_loop_gain(gain);
+    }
+
+    #[inline]
+    fn step_at_loop_gain(&mut self, gain: &SVector<T, N>, input: &LawInput<T, N>) -> SVector<T, N> {
+        self.step_with_loop_gain(gain, &input.outer())
     }
 }

@@ -173,7 +173,6 @@ fn scaled<T: Scalar>(k: T, f: T) -> T {
     let (x, b) = (k * f, big::<T>()); // k > 0 and f > 0: `x` is >= 0 or +inf, never NaN
     if x > b { b } else { x }
 }
-
 /// `K_d / K_p` and `K_i / K_p` per axis, zero where `K_p = 0`.
 fn ratios_to_kp<T: Scalar, const N: usize>(g: &OuterGains<T, N>) -> [SVector<T, N>; 2] {
     let per_kp = |k: &SVector<T, N>| k.zip_map(&g.kp, |k, kp| if kp > T::zero() { k / kp } else { T::zero() });
@@ -374,34 +373,40 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     #[inline]
     pub fn step(&mut self, x: &OuterInput<T, N>) -> SVector<T, N> {
         for i in 0..N {
-            let (fd, v) = (x.force_ref[i], x.velocity[i]);
-            // A finite error implies finite `f_d` and `f` (and no overflow).
-            let e = fd - x.force[i];
-            if !(e.finite() && v.finite()) {
-                self.primed[i] = false;
-                self.limiter.hold(i);
-                continue;
-            }
-            let de = if self.primed[i] { e - self.e_prev[i] } else { T::zero() };
-            let base = self.c.terms(i, e, de, v, fd) + self.offset[i];
-
-            let i_old = self.integral[i];
-            let i_new = clamp_abs(i_old + self.c.ki_t[i] * e, self.integral_max[i]);
-            let (u, s) = self.limiter.limit(i, base + i_new);
-            self.integral[i] = i_new;
-            if s != Saturation::None {
-                self.integral[i] = conditional_integral(s, u - base, i_old, i_new);
-            }
-            self.limiter.commit(i, u, s);
-
-            self.offset[i] *= self.decay;
-            self.e_prev[i] = e;
-            self.de_prev[i] = de;
-            self.v_prev[i] = v;
-            self.fd_prev[i] = fd;
-            self.primed[i] = true;
+            self.step_axis(i, x);
         }
         *self.limiter.output()
+    }
+
+    /// [`step`](Self::step) on axis `i < N`.
+    #[inline(always)]
+    fn step_axis(&mut self, i: usize, x: &OuterInput<T, N>) {
+        let (fd, v) = (x.force_ref[i], x.velocity[i]);
+        // A finite error implies finite `f_d` and `f` (and no overflow).
+        let e = fd - x.force[i];
+        if !(e.finite() && v.finite()) {
+            self.primed[i] = false;
+            self.limiter.hold(i);
+            return;
+        }
+        let de = if self.primed[i] { e - self.e_prev[i] } else { T::zero() };
+        let base = self.c.terms(i, e, de, v, fd) + self.offset[i];
+
+        let i_old = self.integral[i];
+        let i_new = clamp_abs(i_old + self.c.ki_t[i] * e, self.integral_max[i]);
+        let (u, s) = self.limiter.limit(i, base + i_new);
+        self.integral[i] = i_new;
+        if s != Saturation::None {
+            self.integral[i] = conditional_integral(s, u - base, i_old, i_new);
+        }
+        self.limiter.commit(i, u, s);
+
+        self.offset[i] *= self.decay;
+        self.e_prev[i] = e;
+        self.de_prev[i] = de;
+        self.v_prev[i] = v;
+        self.fd_prev[i] = fd;
+        self.primed[i] = true;
     }
 
     /// Replaces the gains bumplessly (see the type's documentation). The
@@ -446,18 +451,34 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     /// zero, or when a scaled gain would overflow, so every gain stays
     /// finite and `>= 0` without the check of `set_gains`.
     pub(super) fn scale_loop_gain(&mut self, gain: &SVector<T, N>) {
-        let [kd_per_kp, ki_per_kp] = self.per_kp;
         for i in 0..N {
-            let k = gain[i];
-            let (kd, ki) = (k * kd_per_kp[i], k * ki_per_kp[i]);
-            let kp = self.gains.kp[i];
-            if k == kp || !(k > T::zero() && kp > T::zero() && all_finite([&k, &kd, &ki])) {
-                continue;
-            }
-            (self.gains.kp[i], self.gains.kd[i], self.gains.ki[i]) = (k, kd, ki);
-            (self.c.kp[i], self.c.kd_t[i], self.c.ki_t[i]) = (k, scaled(kd, self.inv_period), scaled(ki, self.period));
-            self.absorb_last(i);
+            self.scale_axis_gain(i, gain[i]);
         }
+    }
+
+    /// [`scale_loop_gain`](Self::scale_loop_gain) then [`step`](Self::step),
+    /// axis by axis: the same state and output, in one pass.
+    #[inline]
+    pub(super) fn step_with_loop_gain(&mut self, gain: &SVector<T, N>, x: &OuterInput<T, N>) -> SVector<T, N> {
+        for i in 0..N {
+            self.scale_axis_gain(i, gain[i]);
+            self.step_axis(i, x);
+        }
+        *self.limiter.output()
+    }
+
+    /// [`scale_loop_gain`](Self::scale_loop_gain) on axis `i < N`, to `K_p = k`.
+    #[inline(always)]
+    fn scale_axis_gain(&mut self, i: usize, k: T) {
+        let [kd_per_kp, ki_per_kp] = &self.per_kp;
+        let (kd, ki) = (k * kd_per_kp[i], k * ki_per_kp[i]);
+        let kp = self.gains.kp[i];
+        if k == kp || !(k > T::zero() && kp > T::zero() && all_finite([&k, &kd, &ki])) {
+            return;
+        }
+        (self.gains.kp[i], self.gains.kd[i], self.gains.ki[i]) = (k, kd, ki);
+        (self.c.kp[i], self.c.kd_t[i], self.c.ki_t[i]) = (k, scaled(kd, self.inv_period), scaled(ki, self.period));
+        self.absorb_last(i);
     }
 
     /// The bumpless hand-over of axis `i` to new coefficients: the integral
