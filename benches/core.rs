@@ -412,6 +412,20 @@ fn whole_tick<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>, fsel:
         })
     });
 
+    // The main CPU's share of it: controller and hand-over (delay line and
+    // the start of the axis segment), without the axis CPU's evaluations.
+    let mut ctl = controller::<T, N>(fsel);
+    let mut link = AxisLink::<T, N, 4>::new(AxisLinkConfig::default()).unwrap();
+    let mut main = 0u64;
+    c.bench_function(&format!("tick/{variant}.main-cpu/{t}/N{N}"), |b| {
+        b.iter(|| {
+            let out = ctl.step(black_box(&input[main as usize & MASK]));
+            link.main_tick(main * MAIN_NS, &SetPoint::at_rest(out.command));
+            main += 1;
+            black_box(link.interpolator().last_knot().position[N - 1])
+        })
+    });
+
     // The controller alone.
     let mut ctl = controller::<T, N>(fsel);
     let mut k = 0;

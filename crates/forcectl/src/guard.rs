@@ -193,9 +193,10 @@ impl<T: Scalar, const N: usize> Guard<T, N> {
         force: &SVector<T, N>,
     ) -> Guarded<T, N> {
         if self.latched.is_none() {
-            // A non-finite force stops too: it cannot be shown to be within the limit.
-            let over = |i: usize| !force[i].finite() || force[i].abs() > self.max_force[i];
-            self.latched = (0..N).find(|&i| over(i)).map(|axis| GuardFault::ForceLimit { axis });
+            // A non-finite force stops too: it cannot be shown to be within
+            // the (finite) limit, and NaN compares false.
+            let within = |i: usize| force[i].abs() <= self.max_force[i];
+            self.latched = (0..N).find(|&i| !within(i)).map(|axis| GuardFault::ForceLimit { axis });
         }
         if self.latched.is_some() {
             return Guarded { command: self.last, fault: self.latched };
@@ -212,15 +213,11 @@ impl<T: Scalar, const N: usize> Guard<T, N> {
             if selection.is_force(i) {
                 let d = c - self.last[i];
                 let s = self.max_step[i];
-                // `d` may overflow to ±inf; the clamp still gives a finite step.
-                let y = self.last[i]
-                    + if d > s {
-                        s
-                    } else if d < -s {
-                        -s
-                    } else {
-                        d
-                    };
+                // `d` may overflow to ±inf (never NaN); the clamp still gives
+                // a finite step. Lower side first, then the upper one on its
+                // result: `maxsd` then `minsd`, no branch.
+                let d = if d < -s { -s } else { d };
+                let y = self.last[i] + if d > s { s } else { d };
                 if y.finite() {
                     self.last[i] = y;
                 }

@@ -82,7 +82,7 @@ impl<T: Scalar, const N: usize> AdaptiveGain<T, N> {
         for i in 0..N {
             let k = estimate[i];
             let (lo, hi) = (self.cfg.gain_min[i], self.cfg.gain_max[i]);
-            // `&`, not `&&`: one select instead of a branch per test.
+            // `&`, not `&&`: the three tests combined, then one choice.
             let usable = has_data[i] & k.finite() & (k > T::zero());
             // Positive over positive: at worst +inf (a positive estimate so
             // small that the quotient overflows), which clamps to hi.

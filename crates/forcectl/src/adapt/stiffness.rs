@@ -3,7 +3,7 @@
 
 use nalgebra::{SVector, Vector2};
 
-use super::clamp;
+use super::{clamp, clamp_on_chain};
 use crate::Scalar;
 use crate::error::{ConfigError, Interval, Rule};
 use crate::filter::{StateVariableFilter, StateVariableFilterConfig};
@@ -278,7 +278,7 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
         // estimate only: `K̂ ← K̂ + P φ ε` with the new `P`, which is
         // `P φ ε / (λ + φ² P)` with the old one.
         let [r_min, r_max] = &self.information_bounds;
-        let r_new = clamp(lambda * self.information[i] + phi * phi, r_min[i], r_max[i]);
+        let r_new = clamp_on_chain(lambda * self.information[i] + phi * phi, r_min[i], r_max[i]);
         let p_new = T::one() / r_new;
         let theta_new = theta + p_new * phi * eps;
         if !all_finite([&eps, &r_new, &theta_new, &p_new]) {

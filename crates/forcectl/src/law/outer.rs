@@ -6,7 +6,6 @@ use super::limits::{Limiter, OutputLimits, Saturation};
 use super::{big, clamp_abs};
 use crate::Scalar;
 use crate::error::{ConfigError, Rule};
-use crate::scalar::all_finite;
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("OuterLaw");
@@ -473,7 +472,7 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
         let [kd_per_kp, ki_per_kp] = &self.per_kp;
         let (kd, ki) = (k * kd_per_kp[i], k * ki_per_kp[i]);
         let kp = self.gains.kp[i];
-        if k == kp || !(k > T::zero() && kp > T::zero() && all_finite([&k, &kd, &ki])) {
+        if k == kp || !(k > T::zero() && kp > T::zero() && k.finite() && kd.finite() && ki.finite()) {
             return;
         }
         (self.gains.kp[i], self.gains.kd[i], self.gains.ki[i]) = (k, kd, ki);
