@@ -172,6 +172,7 @@ fn scaled<T: Scalar>(k: T, f: T) -> T {
     let (x, b) = (k * f, big::<T>()); // k > 0 and f > 0: `x` is >= 0 or +inf, never NaN
     if x > b { b } else { x }
 }
+
 /// `K_d / K_p` and `K_i / K_p` per axis, zero where `K_p = 0`.
 fn ratios_to_kp<T: Scalar, const N: usize>(g: &OuterGains<T, N>) -> [SVector<T, N>; 2] {
     let per_kp = |k: &SVector<T, N>| k.zip_map(&g.kp, |k, kp| if kp > T::zero() { k / kp } else { T::zero() });
