@@ -79,8 +79,9 @@ proptest! {
     }
 
     /// Eq. 14 under a preload f0: deflect the joints by ±dq and ±2 dq
-    /// (|dq| = 1e-4 rad) from a pose where the springs balance f0 (τ0 =
-    /// J(q)ᵀ f0); the new balancing wrench is f± = J(q±dq)⁻ᵀ (τ0 ± K_q dq). The measured stiffness Δf/Δx is eq. 14
+    /// (|dq| = 1e-4 rad) from a pose where the springs balance f0
+    /// (τ0 = J(q)ᵀ f0); the new balancing wrench is
+    /// f± = J(q±dq)⁻ᵀ (τ0 ± K_q dq). The measured stiffness Δf/Δx is eq. 14
     /// (relative 1e-6), not eq. 12, which misses it by the geometric term
     /// (10× larger error at least, for a preload of more than 20 N).
     #[test]

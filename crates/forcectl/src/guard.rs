@@ -20,6 +20,7 @@ use nalgebra::SVector;
 use crate::Scalar;
 use crate::error::{ConfigError, Rule};
 use crate::hybrid::Selection;
+use crate::scalar::clamp_abs;
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("Guard");
@@ -214,10 +215,8 @@ impl<T: Scalar, const N: usize> Guard<T, N> {
                 let d = c - self.last[i];
                 let s = self.max_step[i];
                 // `d` may overflow to ±inf (never NaN); the clamp still gives
-                // a finite step. Lower side first, then the upper one on its
-                // result: `maxsd` then `minsd`, no branch.
-                let d = if d < -s { -s } else { d };
-                let y = self.last[i] + if d > s { s } else { d };
+                // a finite step.
+                let y = self.last[i] + clamp_abs(d, s);
                 if y.finite() {
                     self.last[i] = y;
                 }

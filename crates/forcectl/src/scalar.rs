@@ -1,4 +1,5 @@
-//! The one scalar bound of the crate.
+//! The one scalar bound of the crate, and the scalar helpers the blocks
+//! share (finiteness over many values, the clamp).
 //!
 //! Every block is generic over `T: Scalar`, which is `f32` on a Cortex-M4F
 //! (single-precision FPU) and `f64` on a PC. The bound is a blanket impl over
@@ -59,9 +60,26 @@ pub(crate) fn all_finite<'a, T: Scalar>(values: impl IntoIterator<Item = &'a T>)
     values.into_iter().fold(true, |all, &x| all & (x - x == T::zero()))
 }
 
+/// `x` clamped to `[lo, hi]` (`lo <= hi`); a NaN `x` stays NaN. Unlike
+/// `f64::clamp` it has no panic path.
+#[inline(always)]
+pub(crate) fn clamp<T: Scalar>(x: T, lo: T, hi: T) -> T {
+    // The lower bound first, then the upper one on its result: the operand
+    // order of SSE's `maxsd`/`minsd`, two instructions and no branch. With
+    // `lo <= hi` this is the same as testing `x` against both.
+    let y = if x < lo { lo } else { x };
+    if y > hi { hi } else { y }
+}
+
+/// `x` clamped to `[-bound, bound]`.
+#[inline(always)]
+pub(crate) fn clamp_abs<T: Scalar>(x: T, bound: T) -> T {
+    clamp(x, -bound, bound)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{Scalar, all_finite};
+    use super::{Scalar, all_finite, clamp, clamp_abs};
 
     #[test]
     fn finite_is_is_finite_for_every_kind_of_value() {
@@ -110,5 +128,26 @@ mod tests {
         }
         assert!(all_finite(&[f32::MAX, -f32::MAX, 1e-45]));
         assert!(!all_finite(&[1.0, f32::NAN]));
+    }
+
+    #[test]
+    fn clamp_limits_to_the_interval_and_keeps_nan_and_the_sign_of_zero() {
+        for (x, want) in [
+            (1.0, 1.0),
+            (-1.0, -1.0),
+            (3.0, 2.0),
+            (-3.0, -1.0),
+            (2.0, 2.0),
+            (f64::INFINITY, 2.0),
+            (f64::NEG_INFINITY, -1.0),
+        ] {
+            assert_eq!(clamp(x, -1.0, 2.0), want, "{x}");
+        }
+        assert!(clamp(f64::NAN, -1.0, 2.0).is_nan());
+        assert!(clamp_abs(f32::NAN, 1.0).is_nan());
+        assert!(clamp_abs(-0.0_f64, 1.0).is_sign_negative() && clamp_abs(0.0_f64, 1.0).is_sign_positive());
+        // A zero bound pins every number to zero.
+        assert_eq!(clamp_abs(5.0, 0.0), 0.0);
+        assert_eq!(clamp_abs(-5.0, 0.0), 0.0);
     }
 }

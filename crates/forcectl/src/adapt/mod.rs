@@ -41,7 +41,9 @@ pub use adaptive::Adaptive;
 pub use gain::{AdaptiveGain, AdaptiveGainConfig};
 pub use stiffness::{Forgetting, StiffnessEstimator, StiffnessEstimatorConfig};
 
-/// `x` limited to `[lo, hi]` (`lo <= hi`, both finite); a NaN `x` gives `lo`.
+/// `x` limited to `[lo, hi]` (`lo <= hi`, both finite); a NaN `x` gives `lo`
+/// (unlike [`crate::scalar::clamp`], which keeps it: here every clamped
+/// value must be usable on the next update).
 /// Written as `max(x, lo)`, then `min(·, hi)`, in the operand order of SSE's
 /// `maxsd`/`minsd`: two instructions and no branch. `x == lo` gives `lo`,
 /// the same value (every bound of this module is positive, so not even the

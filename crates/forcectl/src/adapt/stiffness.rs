@@ -268,8 +268,10 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
             Forgetting::Constant { lambda } => lambda,
             Forgetting::Variable { sigma0, lambda_min } => {
                 let l = T::one() - eps * eps / (sigma0[i] * (T::one() + phi * phi * p));
-                // An overflowing error (inf / inf) forgets as much as allowed.
-                if l.finite() { clamp(l, lambda_min, T::one()) } else { lambda_min }
+                // An overflowing error (inf / inf, or a quotient of +inf)
+                // forgets as much as allowed: the clamp sends NaN and −inf
+                // to `λ_min`.
+                clamp(l, lambda_min, T::one())
             }
         };
         // The covariance recursion `P ← P / (λ + φ² P)` is, for the

@@ -54,53 +54,11 @@ pub use limits::{Limiter, OutputLimits, Saturation};
 pub use outer::{DEFAULT_TRANSFER_TIME_CONSTANT, OuterGains, OuterInput, OuterLaw, OuterLawConfig};
 
 use crate::Scalar;
+use crate::scalar::clamp_abs;
 
 /// The bound `MAX/8` of the scalar type that intermediate terms are clamped
 /// to: eight such terms sum to a finite value.
 #[inline(always)]
 fn big<T: Scalar>() -> T {
     T::max_value().map_or(T::of(1e30), |m| m * T::of(0.125))
-}
-
-/// `x` clamped to `[lo, hi]` (`lo <= hi`); a NaN `x` stays NaN. Unlike
-/// `f64::clamp` it has no panic path.
-#[inline(always)]
-fn clamp<T: Scalar>(x: T, lo: T, hi: T) -> T {
-    // The lower bound first, then the upper one on its result: the operand
-    // order of SSE's `maxsd`/`minsd`, two instructions and no branch. With
-    // `lo <= hi` this is the same as testing `x` against both.
-    let y = if x < lo { lo } else { x };
-    if y > hi { hi } else { y }
-}
-
-/// `x` clamped to `[-bound, bound]`.
-#[inline(always)]
-fn clamp_abs<T: Scalar>(x: T, bound: T) -> T {
-    clamp(x, -bound, bound)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{clamp, clamp_abs};
-
-    #[test]
-    fn clamp_limits_to_the_interval_and_keeps_nan_and_the_sign_of_zero() {
-        for (x, want) in [
-            (1.0, 1.0),
-            (-1.0, -1.0),
-            (3.0, 2.0),
-            (-3.0, -1.0),
-            (2.0, 2.0),
-            (f64::INFINITY, 2.0),
-            (f64::NEG_INFINITY, -1.0),
-        ] {
-            assert_eq!(clamp(x, -1.0, 2.0), want, "{x}");
-        }
-        assert!(clamp(f64::NAN, -1.0, 2.0).is_nan());
-        assert!(clamp_abs(f32::NAN, 1.0).is_nan());
-        assert!(clamp_abs(-0.0_f64, 1.0).is_sign_negative() && clamp_abs(0.0_f64, 1.0).is_sign_positive());
-        // A zero bound pins every number to zero.
-        assert_eq!(clamp_abs(5.0, 0.0), 0.0);
-        assert_eq!(clamp_abs(-5.0, 0.0), 0.0);
-    }
 }
