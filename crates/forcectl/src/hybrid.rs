@@ -32,7 +32,9 @@ const CHECK: Check = Check::new("Selection");
 ///   channel.
 ///
 /// `S = diag(s_i)` with `s_i = 1` on force axes, 0 on position axes. Valid
-/// when every `|k| <= M` and no channel is used by two axes.
+/// when every `|k| <= M` and no channel is used by two axes. The sensor has
+/// fewer than 255 channels (an `i8` entry names at most 128; a larger `M`
+/// does not compile).
 ///
 /// Seed 1's deburring program (Fig. 8) uses `FSEL 0 1 0 0 2 3` with a
 /// three-channel wrist sensor: force along y from channel 1, the torques
@@ -52,6 +54,12 @@ const CHECK: Check = Check::new("Selection");
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Selection<const N: usize, const M: usize> {
     fsel: [i8; N],
+    /// `|fsel| − 1` per axis, wrapped: the 0-based channel of a force axis,
+    /// `u8::MAX` on a position axis (not a channel: `M < 255`). Decoded once
+    /// here, not on every tick.
+    channel: [u8; N],
+    /// Whether the axis reverses its channel's sign (`fsel < 0`).
+    reversed: [bool; N],
 }
 
 impl<const N: usize, const M: usize> Selection<N, M> {
@@ -76,12 +84,26 @@ impl<const N: usize, const M: usize> Selection<N, M> {
             }
             i += 1;
         }
-        Ok(Self { fsel })
+        Ok(Self::decoded(fsel))
     }
 
     /// Pure position control on every axis (`S = 0`).
     pub const fn position_only() -> Self {
-        Self { fsel: [0; N] }
+        Self::decoded([0; N])
+    }
+
+    /// The selection of a valid `fsel`, with its channels and signs.
+    const fn decoded(fsel: [i8; N]) -> Self {
+        // FSEL entries are `i8`: no entry names a channel past 128.
+        const { assert!(M < u8::MAX as usize, "a Selection's sensor has fewer than 255 channels") };
+        let (mut channel, mut reversed) = ([u8::MAX; N], [false; N]);
+        let mut i = 0;
+        while i < N {
+            channel[i] = fsel[i].unsigned_abs().wrapping_sub(1);
+            reversed[i] = fsel[i] < 0;
+            i += 1;
+        }
+        Self { fsel, channel, reversed }
     }
 
     /// The FSEL vector.
@@ -100,8 +122,7 @@ impl<const N: usize, const M: usize> Selection<N, M> {
         if !self.is_force(axis) {
             return None;
         }
-        let k = self.fsel[axis];
-        Some((k.unsigned_abs() as usize - 1, k.signum()))
+        Some((self.channel[axis] as usize, if self.reversed[axis] { -1 } else { 1 }))
     }
 
     /// The per-axis forces routed from the conditioned sensor channels: on a
@@ -109,11 +130,9 @@ impl<const N: usize, const M: usize> Selection<N, M> {
     /// Units those of the channels (N, N m).
     #[inline]
     pub fn forces<T: Scalar>(&self, channels: &SVector<T, M>) -> SVector<T, N> {
-        SVector::from_fn(|i, _| match self.channel(i) {
-            Some((ch, sign)) => {
-                let v = channels.get(ch).copied().unwrap_or_else(T::zero);
-                if sign < 0 { -v } else { v }
-            }
+        SVector::from_fn(|i, _| match channels.get(usize::from(self.channel[i])) {
+            Some(&v) if self.reversed[i] => -v,
+            Some(&v) => v,
             None => T::zero(),
         })
     }

@@ -363,33 +363,42 @@ fn estimate_and_lambda_stay_clamped() {
 #[test]
 fn covariance_bounds_at_the_ends_of_the_float_range_keep_the_state_finite() {
     // The recursion runs on 1/P: with covariance_min subnormal (1/P_min is
-    // +inf) and covariance_max near f64::MAX (1/P_max below the smallest
-    // normal number), strong forgetting and barely excited samples drive
-    // P to its upper bound and large excitation drives it to its lower
-    // one; every value stays finite and within the bounds, and updating
-    // goes on.
-    let mut cfg = StiffnessEstimatorConfig::<f64, 1>::nominal(Vector1::new(K_SE), Vector1::new(0.0));
-    cfg.covariance_min = Vector1::new(5e-324);
-    cfg.covariance_max = Vector1::new(1e308);
-    cfg.initial_covariance = Vector1::new(1.0);
-    cfg.forgetting = Forgetting::Constant { lambda: 0.5 };
-    let mut est = estimator(cfg);
-    let mut x = 0.0;
-    for k in 0..4000 {
-        // 2000 samples of almost no motion, then 2000 of a 1e100 rad/s sweep.
-        let amplitude = if k < 2000 { 1e-200 } else { 1e100 };
-        x += amplitude * (0.1 * k as f64).sin();
-        est.step(&Vector1::new(K_SE * x), &Vector1::new(x), &[true]);
-        let (kh, p) = (est.estimate()[0], est.covariance()[0]);
-        assert!(kh.is_finite() && p.is_finite(), "step {k}: estimate {kh}, covariance {p}");
-        assert!((cfg.covariance_min[0]..=cfg.covariance_max[0]).contains(&p), "step {k}: covariance {p}");
-        if k == 1999 {
-            assert!(p > 1e300, "forgetting without excitation grows P to its bound: {p}");
+    // +inf) and covariance_max near or at f64::MAX (1/P_max below the
+    // smallest normal number; 1/f64::MAX is a subnormal whose inverse
+    // overflows), strong forgetting and barely excited samples drive P to
+    // its upper bound and large excitation drives it to its lower one; every
+    // value stays finite and within the bounds, and updating goes on at both
+    // ends.
+    for covariance_max in [1e308, f64::MAX] {
+        let mut cfg = StiffnessEstimatorConfig::<f64, 1>::nominal(Vector1::new(K_SE), Vector1::new(0.0));
+        cfg.covariance_min = Vector1::new(5e-324);
+        cfg.covariance_max = Vector1::new(covariance_max);
+        cfg.initial_covariance = Vector1::new(1.0);
+        cfg.forgetting = Forgetting::Constant { lambda: 0.5 };
+        let mut est = estimator(cfg);
+        let mut x = 0.0;
+        for k in 0..4000 {
+            // 2000 samples of almost no motion, then 2000 of a 1e100 rad/s sweep.
+            let amplitude = if k < 2000 { 1e-200 } else { 1e100 };
+            x += amplitude * (0.1 * k as f64).sin();
+            est.step(&Vector1::new(K_SE * x), &Vector1::new(x), &[true]);
+            let (kh, p) = (est.estimate()[0], est.covariance()[0]);
+            assert!(kh.is_finite() && p.is_finite(), "{covariance_max:e}, step {k}: estimate {kh}, covariance {p}");
+            assert!(
+                (cfg.covariance_min[0]..=covariance_max).contains(&p),
+                "{covariance_max:e}, step {k}: covariance {p}"
+            );
+            if k == 1999 {
+                assert!(p > 1e300, "forgetting without excitation grows P to its bound: {p}");
+                // Every sample but the first (it starts the filter) is an update.
+                assert_eq!(est.update_count()[0], 1999, "{covariance_max:e}: updates while P is at its upper bound");
+            }
         }
+        let p = est.covariance()[0];
+        assert!(p < 1e-100, "{covariance_max:e}: strong excitation shrinks P: {p}");
+        assert!(est.update_count()[0] > 3500, "{covariance_max:e}: {} updates", est.update_count()[0]);
+        assert!((est.estimate()[0] - K_SE).abs() < 1e-6 * K_SE, "{covariance_max:e}: {}", est.estimate()[0]);
     }
-    assert!(est.covariance()[0] < 1e-100, "strong excitation shrinks P: {}", est.covariance()[0]);
-    assert!(est.update_count()[0] > 3500, "{} updates", est.update_count()[0]);
-    assert!((est.estimate()[0] - K_SE).abs() < 1e-6 * K_SE, "{}", est.estimate()[0]);
 }
 
 /// What a [`ConfigError`] says: field, axis, value, rule.

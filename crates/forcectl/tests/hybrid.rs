@@ -76,6 +76,41 @@ fn position_only_and_out_of_range_axes() {
 }
 
 #[test]
+fn every_valid_fsel_routes_its_channel_with_its_sign() {
+    // All 7^3 FSEL vectors of three axes on a three-channel sensor: a valid
+    // one gives axis i the channel |k| - 1 times the sign of k (0 on a
+    // position axis, whatever the channels hold), an invalid one is refused
+    // only for a repeated channel.
+    let channels = Vector3::new(3.5, -0.25, 1e300);
+    let awkward = Vector3::new(f64::NAN, f64::INFINITY, -0.0);
+    let mut valid = 0;
+    for code in 0..343 {
+        let fsel: [i8; 3] = core::array::from_fn(|i| (code / 7_i32.pow(i as u32) % 7 - 3) as i8);
+        let distinct = (0..3).all(|i| (0..i).all(|j| fsel[i] == 0 || fsel[i].abs() != fsel[j].abs()));
+        let Ok(sel) = Selection::<3, 3>::new(fsel) else {
+            assert!(!distinct, "{fsel:?} refused");
+            continue;
+        };
+        assert!(distinct, "{fsel:?} accepted");
+        valid += 1;
+        for ch in [channels, awkward] {
+            let f = sel.forces(&ch);
+            for (i, &k) in fsel.iter().enumerate() {
+                let want = match k {
+                    0 => 0.0,
+                    k if k < 0 => -ch[k.unsigned_abs() as usize - 1],
+                    k => ch[k as usize - 1],
+                };
+                assert_eq!(f[i].to_bits(), want.to_bits(), "{fsel:?} axis {i} on {ch:?}");
+                assert_eq!(sel.channel(i), (k != 0).then(|| (k.unsigned_abs() as usize - 1, k.signum())));
+            }
+        }
+    }
+    // 1 + 3 * 6 + 3 * 6 * 4 + 6 * 4 * 2: by how many axes are force axes.
+    assert_eq!(valid, 1 + 18 + 72 + 48);
+}
+
+#[test]
 fn selection_is_usable_in_const_context() {
     const DEBURR: Selection<6, 3> = match Selection::new([0, 1, 0, 0, 2, 3]) {
         Ok(s) => s,

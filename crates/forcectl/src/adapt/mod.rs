@@ -54,29 +54,10 @@ fn clamp<T: crate::Scalar>(x: T, lo: T, hi: T) -> T {
     if y > hi { hi } else { y }
 }
 
-/// [`clamp`] as compare-and-branch, for a value on the chain from one update
-/// to the next that often sits at a bound (the information `R` under
-/// persistent excitation): a predicted branch hands on the bound as a
-/// constant, where [`clamp`]'s `maxsd`/`minsd` would wait for `x`. With
-/// variable forgetting that wait is two divisions per update: the 1-axis
-/// update took 24.5 ns with [`clamp`] and 9.5 ns with this. The same value
-/// as [`clamp`] for every `x` (`x >= lo`, not `x > lo`, is what keeps the
-/// compiler from turning it into `maxsd`).
-#[inline(always)]
-fn clamp_on_chain<T: crate::Scalar>(x: T, lo: T, hi: T) -> T {
-    if x > hi {
-        hi
-    } else if x >= lo {
-        x
-    } else {
-        lo
-    }
-}
-
 #[cfg(test)]
 mod tests {
     #[test]
-    fn both_clamps_limit_to_the_interval_and_send_nan_to_the_lower_bound() {
+    fn clamp_limits_to_the_interval_and_sends_nan_to_the_lower_bound() {
         let (lo, hi) = (0.5, 2.0);
         for (x, want) in [(1.0, 1.0), (0.5, 0.5), (2.0, 2.0), (0.1, 0.5), (-3.0, 0.5), (7.0, 2.0)] {
             assert_eq!(super::clamp(x, lo, hi), want, "{x}");
@@ -85,8 +66,5 @@ mod tests {
             assert_eq!(super::clamp(x, lo, hi), if x == f64::INFINITY { hi } else { lo }, "{x}");
         }
         assert_eq!(super::clamp(f32::NAN, 1e-3_f32, 1.0), 1e-3);
-        for x in [1.0, 0.5, 2.0, 0.1, -3.0, 7.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            assert_eq!(super::clamp_on_chain(x, lo, hi).to_bits(), super::clamp(x, lo, hi).to_bits(), "{x}");
-        }
     }
 }

@@ -3,11 +3,10 @@
 
 use nalgebra::{SVector, Vector2};
 
-use super::{clamp, clamp_on_chain};
+use super::clamp;
 use crate::Scalar;
 use crate::error::{ConfigError, Interval, Rule};
 use crate::filter::{StateVariableFilter, StateVariableFilterConfig};
-use crate::scalar::all_finite;
 use crate::validate::Check;
 
 const CHECK: Check = Check::new("StiffnessEstimator");
@@ -170,9 +169,12 @@ pub struct StiffnessEstimator<T: Scalar, const N: usize> {
     covariance: SVector<T, N>,
     /// `1 / P`, the information the recursion runs on (see `update`).
     information: SVector<T, N>,
-    /// `[1 / covariance_max, 1 / covariance_min]`: the bounds of `1 / P`
-    /// (the lower one at least `1 / MAX`; the upper one may be infinite).
+    /// `[1 / covariance_max, 1 / covariance_min]`: the bounds of `1 / P`,
+    /// kept within `[2 / MAX, MAX]` so that `R` and `P = 1 / R` are finite
+    /// and positive.
     information_bounds: [SVector<T, N>; 2],
+    /// `1 / information_bounds[1]`: `P` where `R` is at its upper bound.
+    covariance_at_information_max: SVector<T, N>,
     lambda: SVector<T, N>,
     /// Whether the axis's filter has been restarted in the current contact.
     contact: [bool; N],
@@ -208,18 +210,20 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
         within_each("initial_covariance", &cfg.initial_covariance, &cfg.covariance_min, &cfg.covariance_max)?;
         CHECK.each("excitation_threshold", &cfg.excitation_threshold, Rule::NonNegative)?;
         let filter = StateVariableFilter::new(StateVariableFilterConfig { time_constant: b, period })?;
-        let inverse = |v: &SVector<T, N>| v.map(|x| T::one() / x);
-        // `1 / covariance_max` is at least `1 / MAX`, so that `P = 1 / R`
-        // stays finite for any `covariance_max`.
-        let floor = T::max_value().map_or(T::zero(), |m| T::one() / m);
-        let r_min = inverse(&cfg.covariance_max).map(|r| if r > floor { r } else { floor });
+        // `R` within `[2 / MAX, MAX]` whatever the covariance bounds: `1 / MAX`
+        // itself is subnormal and rounds so that its inverse overflows, while
+        // `1 / (2 / MAX)` is finite; and `1 / MAX` is not zero.
+        let max = T::max_value().unwrap_or_else(T::one);
+        let information = |p: &SVector<T, N>| p.map(|p| clamp(T::one() / p, T::of(2.0) / max, max));
+        let bounds = [information(&cfg.covariance_max), information(&cfg.covariance_min)];
         Ok(Self {
             cfg,
             filters: [filter; N],
             estimate: cfg.initial_estimate,
             covariance: cfg.initial_covariance,
-            information: inverse(&cfg.initial_covariance),
-            information_bounds: [r_min, inverse(&cfg.covariance_min)],
+            information: information(&cfg.initial_covariance),
+            covariance_at_information_max: bounds[1].map(|r| T::one() / r),
+            information_bounds: bounds,
             lambda: SVector::repeat(lambda0),
             contact: [false; N],
             updating: [false; N],
@@ -279,11 +283,28 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
         // from one update to the next. The division `P = 1/R` feeds the
         // estimate only: `K̂ ← K̂ + P φ ε` with the new `P`, which is
         // `P φ ε / (λ + φ² P)` with the old one.
+        //
+        // Under persistent excitation `R` sits at its upper bound, where `R`
+        // and `P` are constants: taken by a predicted branch, they are off
+        // the chain (which with variable λ holds two divisions) and `P`
+        // needs no division. With `maxsd`/`minsd` for the clamp, the 1-axis
+        // variable-λ update took 24.5 ns instead of 9.5 ns. A NaN goes to
+        // the lower bound.
         let [r_min, r_max] = &self.information_bounds;
-        let r_new = clamp_on_chain(lambda * self.information[i] + phi * phi, r_min[i], r_max[i]);
-        let p_new = T::one() / r_new;
+        let r = lambda * self.information[i] + phi * phi;
+        let (r_new, p_new) = if r > r_max[i] {
+            (r_max[i], self.covariance_at_information_max[i])
+        } else {
+            let r = if r >= r_min[i] { r } else { r_min[i] };
+            (r, T::one() / r)
+        };
         let theta_new = theta + p_new * phi * eps;
-        if !all_finite([&eps, &r_new, &theta_new, &p_new]) {
+        // `R` is clamped to its finite bounds (a NaN goes to the lower one),
+        // so `R` and `P` are finite and positive. `ε = y − θ φ` is finite or
+        // infinite, never NaN (`y`, `θ`, `φ` are finite; only `θ φ` can
+        // overflow), and an infinite `ε` makes `θ̂` infinite or NaN since
+        // `P φ ≠ 0`. So a finite `θ̂` is a finite update.
+        if !theta_new.finite() {
             return false;
         }
         self.estimate[i] = clamp(theta_new, self.cfg.estimate_min[i], self.cfg.estimate_max[i]);

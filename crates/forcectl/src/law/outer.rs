@@ -3,7 +3,7 @@
 use nalgebra::SVector;
 
 use super::limits::{Limiter, OutputLimits, Saturation};
-use super::{big, clamp_abs};
+use super::{LawInput, big, clamp_abs};
 use crate::Scalar;
 use crate::error::{ConfigError, Rule};
 use crate::validate::Check;
@@ -373,17 +373,17 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     #[inline]
     pub fn step(&mut self, x: &OuterInput<T, N>) -> SVector<T, N> {
         for i in 0..N {
-            self.step_axis(i, x);
+            self.step_axis(i, x.force_ref[i], x.force[i], x.velocity[i]);
         }
         *self.limiter.output()
     }
 
-    /// [`step`](Self::step) on axis `i < N`.
+    /// [`step`](Self::step) on axis `i < N`, with its force reference `fd`,
+    /// force `f` and velocity `v`.
     #[inline(always)]
-    fn step_axis(&mut self, i: usize, x: &OuterInput<T, N>) {
-        let (fd, v) = (x.force_ref[i], x.velocity[i]);
+    fn step_axis(&mut self, i: usize, fd: T, f: T, v: T) {
         // A finite error implies finite `f_d` and `f` (and no overflow).
-        let e = fd - x.force[i];
+        let e = fd - f;
         if !(e.finite() && v.finite()) {
             self.primed[i] = false;
             self.limiter.hold(i);
@@ -457,12 +457,13 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     }
 
     /// [`scale_loop_gain`](Self::scale_loop_gain) then [`step`](Self::step),
-    /// axis by axis: the same state and output, in one pass.
+    /// axis by axis: the same state and output, in one pass. The inputs are
+    /// read in place from the composed controller's [`LawInput`].
     #[inline]
-    pub(super) fn step_with_loop_gain(&mut self, gain: &SVector<T, N>, x: &OuterInput<T, N>) -> SVector<T, N> {
+    pub(super) fn step_with_loop_gain(&mut self, gain: &SVector<T, N>, x: &LawInput<T, N>) -> SVector<T, N> {
         for i in 0..N {
             self.scale_axis_gain(i, gain[i]);
-            self.step_axis(i, x);
+            self.step_axis(i, x.force_ref[i], x.force[i], x.velocity[i]);
         }
         *self.limiter.output()
     }
@@ -473,7 +474,10 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
         let [kd_per_kp, ki_per_kp] = &self.per_kp;
         let (kd, ki) = (k * kd_per_kp[i], k * ki_per_kp[i]);
         let kp = self.gains.kp[i];
-        if k == kp || !(k > T::zero() && kp > T::zero() && k.finite() && kd.finite() && ki.finite()) {
+        // For a finite `k > 0` both scaled gains are `>= 0` (the ratios are
+        // finite and `>= 0`), so the larger is finite exactly when both are.
+        let larger = if kd > ki { kd } else { ki };
+        if k == kp || !(k > T::zero() && kp > T::zero() && k.finite() && larger.finite()) {
             return;
         }
         (self.gains.kp[i], self.gains.kd[i], self.gains.ki[i]) = (k, kd, ki);
