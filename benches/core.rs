@@ -179,7 +179,9 @@ fn estimator<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
 /// The textbook form of what [`StiffnessEstimator::step`] computes on one
 /// axis, without its guards: the Tustin state-variable filter `s/(b s + 1)`
 /// on force and position, then a scalar RLS with constant forgetting,
-/// `ε = y − θ φ`, `θ ← θ + P φ ε / (λ + φ² P)`, `P ← P / (λ + φ² P)`.
+/// `ε = y − θ φ`, `θ ← θ + P φ ε / (λ + φ² P)`, `P ← P / (λ + φ² P)`; or,
+/// with `variable = Some((Σ0, λ_min))`, Fortescue's forgetting factor
+/// `λ = 1 − ε² / (Σ0 (1 + φ² P))` limited to `[λ_min, 1]` (seed 1 ref. [3]).
 #[derive(Clone, Copy)]
 struct ScalarRls {
     g: f64,
@@ -191,13 +193,14 @@ struct ScalarRls {
     theta: f64,
     p: f64,
     lambda: f64,
+    variable: Option<(f64, f64)>,
 }
 
 impl ScalarRls {
-    fn new(b: f64, period: f64, theta: f64, p: f64, lambda: f64) -> Self {
+    fn new(b: f64, period: f64, theta: f64, p: f64, lambda: f64, variable: Option<(f64, f64)>) -> Self {
         let g = 2.0 / (period + 2.0 * b);
         let p_f = (2.0 * b - period) / (2.0 * b + period);
-        Self { g, p_f, f_prev: 0.0, x_prev: 0.0, df: 0.0, dx: 0.0, theta, p, lambda }
+        Self { g, p_f, f_prev: 0.0, x_prev: 0.0, df: 0.0, dx: 0.0, theta, p, lambda, variable }
     }
 
     #[inline]
@@ -207,6 +210,9 @@ impl ScalarRls {
         (self.f_prev, self.x_prev) = (f, x);
         let (y, phi) = (self.df, self.dx);
         let eps = y - self.theta * phi;
+        if let Some((sigma0, lambda_min)) = self.variable {
+            self.lambda = (1.0 - eps * eps / (sigma0 * (1.0 + phi * phi * self.p))).clamp(lambda_min, 1.0);
+        }
         let denom = self.lambda + phi * phi * self.p;
         self.theta += self.p * phi * eps / denom;
         self.p /= denom;
@@ -216,16 +222,19 @@ impl ScalarRls {
 
 fn estimator_peer(c: &mut Criterion<ThreadCpuTime>) {
     let (x, f) = contact_samples::<f64, 1>();
-    let mut rls = ScalarRls::new(0.05, 0.01, 350.0, 1e11, 0.995);
-    let mut k = 0;
-    c.bench_function("estimator/peer-scalar-rls/f64/N1", |b| {
-        b.iter(|| {
-            let i = k & MASK;
-            let out = rls.step(black_box(f[i][0]), black_box(x[i][0]));
-            k += 1;
-            black_box(out)
-        })
-    });
+    // The forgetting of `estimator/constant` and `estimator/variable`.
+    for (name, variable) in [("peer-scalar-rls", None), ("peer-scalar-rls-variable", Some((3.6e4, 0.9)))] {
+        let mut rls = ScalarRls::new(0.05, 0.01, 350.0, 1e11, 0.995, variable);
+        let mut k = 0;
+        c.bench_function(&format!("estimator/{name}/f64/N1"), |b| {
+            b.iter(|| {
+                let i = k & MASK;
+                let out = rls.step(black_box(f[i][0]), black_box(x[i][0]));
+                k += 1;
+                black_box(out)
+            })
+        });
+    }
 }
 
 // ---------------------------------------------------------------------------

@@ -141,6 +141,6 @@ impl<T: Scalar, const N: usize> AdaptableGain<T, N> for OuterLaw<T, N> {
 
     #[inline]
     fn step_at_loop_gain(&mut self, gain: &SVector<T, N>, input: &LawInput<T, N>) -> SVector<T, N> {
-        self.step_with_loop_gain(gain, input)
+        self.step_with_loop_gain(gain, &input.outer())
     }
 }

@@ -3,7 +3,7 @@
 use nalgebra::SVector;
 
 use super::limits::{Limiter, OutputLimits, Saturation};
-use super::{LawInput, big, clamp_abs};
+use super::{big, clamp_abs};
 use crate::Scalar;
 use crate::error::{ConfigError, Rule};
 use crate::validate::Check;
@@ -373,17 +373,17 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     #[inline]
     pub fn step(&mut self, x: &OuterInput<T, N>) -> SVector<T, N> {
         for i in 0..N {
-            self.step_axis(i, x.force_ref[i], x.force[i], x.velocity[i]);
+            self.step_axis(i, x);
         }
         *self.limiter.output()
     }
 
-    /// [`step`](Self::step) on axis `i < N`, with its force reference `fd`,
-    /// force `f` and velocity `v`.
+    /// [`step`](Self::step) on axis `i < N`.
     #[inline(always)]
-    fn step_axis(&mut self, i: usize, fd: T, f: T, v: T) {
+    fn step_axis(&mut self, i: usize, x: &OuterInput<T, N>) {
+        let (fd, v) = (x.force_ref[i], x.velocity[i]);
         // A finite error implies finite `f_d` and `f` (and no overflow).
-        let e = fd - f;
+        let e = fd - x.force[i];
         if !(e.finite() && v.finite()) {
             self.primed[i] = false;
             self.limiter.hold(i);
@@ -457,13 +457,12 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     }
 
     /// [`scale_loop_gain`](Self::scale_loop_gain) then [`step`](Self::step),
-    /// axis by axis: the same state and output, in one pass. The inputs are
-    /// read in place from the composed controller's [`LawInput`].
+    /// axis by axis: the same state and output, in one pass.
     #[inline]
-    pub(super) fn step_with_loop_gain(&mut self, gain: &SVector<T, N>, x: &LawInput<T, N>) -> SVector<T, N> {
+    pub(super) fn step_with_loop_gain(&mut self, gain: &SVector<T, N>, x: &OuterInput<T, N>) -> SVector<T, N> {
         for i in 0..N {
             self.scale_axis_gain(i, gain[i]);
-            self.step_axis(i, x.force_ref[i], x.force[i], x.velocity[i]);
+            self.step_axis(i, x);
         }
         *self.limiter.output()
     }
