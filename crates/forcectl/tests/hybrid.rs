@@ -78,9 +78,9 @@ fn position_only_and_out_of_range_axes() {
 #[test]
 fn every_valid_fsel_routes_its_channel_with_its_sign() {
     // All 7^3 FSEL vectors of three axes on a three-channel sensor: a valid
-    // one gives axis i the channel |k| - 1 times the sign of k (0 on a
-    // position axis, whatever the channels hold), an invalid one is refused
-    // only for a repeated channel.
+    // one gives axis i the channel |k| - 1, negated where k < 0 (0 on a
+    // position axis, whatever the channels hold); one is refused only for a
+    // repeated channel.
     let channels = Vector3::new(3.5, -0.25, 1e300);
     let awkward = Vector3::new(f64::NAN, f64::INFINITY, -0.0);
     let mut valid = 0;

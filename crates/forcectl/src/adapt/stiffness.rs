@@ -212,7 +212,8 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
         let filter = StateVariableFilter::new(StateVariableFilterConfig { time_constant: b, period })?;
         // `R` within `[2 / MAX, MAX]` whatever the covariance bounds: `1 / MAX`
         // itself is subnormal and rounds so that its inverse overflows, while
-        // `1 / (2 / MAX)` is finite; and `1 / MAX` is not zero.
+        // `1 / (2 / MAX)` is finite; and at `R = MAX`, `P = 1 / MAX` is not
+        // zero.
         let max = T::max_value().unwrap_or_else(T::one);
         let information = |p: &SVector<T, N>| p.map(|p| clamp(T::one() / p, T::of(2.0) / max, max));
         let bounds = [information(&cfg.covariance_max), information(&cfg.covariance_min)];
