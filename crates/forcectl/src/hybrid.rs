@@ -53,10 +53,9 @@ const CHECK: Check = Check::new("Selection");
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Selection<const N: usize, const M: usize> {
-    fsel: [i8; N],
-    /// `|fsel| − 1` per axis, wrapped: the 0-based channel of a force axis,
-    /// `u8::MAX` on a position axis (not a channel: `M < 255`). Decoded once
-    /// here, not on every tick.
+    /// The FSEL vector, decoded once, not on every tick. `|fsel| − 1` per
+    /// axis, wrapped: the 0-based channel of a force axis, `u8::MAX` on a
+    /// position axis (not a channel: `M < 255`).
     channel: [u8; N],
     /// Whether the axis reverses its channel's sign (`fsel < 0`).
     reversed: [bool; N],
@@ -103,17 +102,27 @@ impl<const N: usize, const M: usize> Selection<N, M> {
             reversed[i] = fsel[i] < 0;
             i += 1;
         }
-        Self { fsel, channel, reversed }
+        Self { channel, reversed }
     }
 
     /// The FSEL vector.
     pub const fn fsel(&self) -> [i8; N] {
-        self.fsel
+        let mut fsel = [0; N];
+        let mut i = 0;
+        while i < N {
+            if self.channel[i] != u8::MAX {
+                // `i16`: the channel of `-128` is 127, and `127 + 1` is no `i8`.
+                let k = self.channel[i] as i16 + 1;
+                fsel[i] = (if self.reversed[i] { -k } else { k }) as i8;
+            }
+            i += 1;
+        }
+        fsel
     }
 
     /// Whether `axis` (0-based) is force controlled; false for an axis `>= N`.
     pub const fn is_force(&self, axis: usize) -> bool {
-        axis < N && self.fsel[axis] != 0
+        axis < N && self.channel[axis] != u8::MAX
     }
 
     /// The 0-based sensor channel and sign (`+1`/`-1`) that `axis` reads, or

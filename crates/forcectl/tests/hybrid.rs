@@ -92,6 +92,7 @@ fn every_valid_fsel_routes_its_channel_with_its_sign() {
             continue;
         };
         assert!(distinct, "{fsel:?} accepted");
+        assert_eq!(sel.fsel(), fsel);
         valid += 1;
         for ch in [channels, awkward] {
             let f = sel.forces(&ch);
@@ -108,6 +109,10 @@ fn every_valid_fsel_routes_its_channel_with_its_sign() {
     }
     // 1 + 3 * 6 + 3 * 6 * 4 + 6 * 4 * 2: by how many axes are force axes.
     assert_eq!(valid, 1 + 18 + 72 + 48);
+    // The ends of an `i8` entry on a sensor that has those channels.
+    let wide = Selection::<3, 128>::new([-128, 127, 0]).unwrap();
+    assert_eq!(wide.fsel(), [-128, 127, 0]);
+    assert_eq!((wide.channel(0), wide.channel(1), wide.channel(2)), (Some((127, -1)), Some((126, 1)), None));
 }
 
 #[test]
