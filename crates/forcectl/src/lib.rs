@@ -48,11 +48,14 @@ pub mod sensor;
 pub mod timing;
 
 pub use adapt::{Adaptive, AdaptiveGain, AdaptiveGainConfig, Forgetting, StiffnessEstimator, StiffnessEstimatorConfig};
-pub use controller::{ControllerInput, ControllerOutput, Fault, ForceController, ForceControllerConfig};
+pub use controller::{
+    ControllerInput, ControllerOutput, Fault, ForceController, ForceControllerConfig, TaskController,
+    TaskControllerConfig, TaskHooks, TaskInput, TaskOutput,
+};
 pub use error::{ConfigError, Interval, Rule};
 pub use law::{
     AdaptableGain, ForceLaw, IncrementalPi, IncrementalPiConfig, LawInput, Limiter, OuterGains, OuterInput, OuterLaw,
-    OuterLawConfig, OutputLimits, Saturation,
+    OuterLawConfig, OutputLimits, Saturation, ScaledLaw,
 };
 pub use scalar::Scalar;
 

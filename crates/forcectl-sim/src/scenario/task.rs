@@ -76,12 +76,11 @@
 //!    engaged on the current command ([`OuterLaw::engage`]: bumpless); in
 //!    impact and tracking it steps, with the gains of the phase's gain scale
 //!    (changed by [`OuterLaw::set_gains`], bumpless); otherwise it is frozen
-//!    (not stepped: no wind-up in the air). The impact law is seed 2 §5.3's
-//!    "proportional gain of less value": `K_p` and `K_d` times the impact
-//!    scale and no integral action (an integrator fed the large errors of
-//!    the impact would carry them into the tracking as an overshoot); the
-//!    damping `K_v`, which dissipates the impact, and the feed-forward
-//!    `K_ff`, which holds the static force, are kept.
+//!    (not stepped: no wind-up in the air). The impact law is Pérez-Ubeda
+//!    et al. 2020 §5.3's "proportional gain of less value": the law's loop
+//!    gain times the impact scale ([`forcectl::ScaledLaw`]: `K_p`, `K_d`
+//!    and `K_i` together, `K_v` and `K_ff` kept), as for every law and
+//!    every caller of the core's task tick.
 //! 5. The command `y` (above), through the guard; a force stop is an
 //!    emergency stop (seed 2 §6.1.1: "the security measures were activated,
 //!    causing an emergency stop"): the phase machine is aborted, the robot
@@ -94,12 +93,10 @@
 //!    tracking) and [`TaskConfig::dwell_before`] has passed since the
 //!    reference was first reached; otherwise its speed drops to zero.
 //!
-//! Why not the core's [`ForceController`](forcectl::ForceController): its
-//! `step` always steps the law and returns the conditioned force only from
-//! that step, but the phase machine must see the conditioned force *before*
-//! the law is stepped or frozen. The task composes the same blocks in the
-//! same order (conditioning → routing → law → eq. 1 combination → guard)
-//! with the phase machine between routing and law.
+//! Steps 2–5 are the core's task tick, [`TaskController`]; this task only
+//! adds what the core cannot know: the path, the interface's units
+//! ([`TaskHooks`]: an increment or a twist along the normal while the law
+//! is not in charge), the program's commands and the record.
 //!
 //! # What is recorded
 //!
@@ -112,9 +109,9 @@
 
 use forcectl::validate::Check;
 use forcectl::{
-    Conditioner, ConditionerConfig, ConfigError, Guard, GuardConfig, GuardFault, Interval, OuterGains, OuterInput,
-    OuterLaw, OuterLawConfig, Phase, PhaseCommand, PhaseConfig, PhaseEvent, PhaseInput, PhaseMachine, Rule, Selection,
-    SensorFault,
+    ConditionerConfig, ConfigError, ControllerInput, Fault, ForceControllerConfig, GuardConfig, GuardFault, Interval,
+    OuterLaw, OuterLawConfig, Phase, PhaseCommand, PhaseConfig, PhaseEvent, Rule, Selection, SensorFault,
+    TaskController, TaskControllerConfig, TaskHooks, TaskInput,
 };
 use forcectl_model::pose_error;
 use nalgebra::{Isometry3, Matrix6, Translation3, UnitQuaternion, Vector3, Vector6};
@@ -547,17 +544,8 @@ pub struct ContactTask<P> {
     path: P,
     interface: Interface,
     period: f64,
-    conditioner: Conditioner<f64, 6>,
-    phases: PhaseMachine<f64>,
-    law: OuterLaw<f64, 6>,
-    guard: Guard<f64, 6>,
-    /// The gain scale in force (0: not yet engaged).
-    scale: f64,
-    /// The command of the last period (task axes, interface units).
-    command: Vector6<f64>,
-    /// The normal's target offset from the plan while the law is not in
-    /// charge (m).
-    normal_target: Option<f64>,
+    /// The core's task tick: conditioning, routing, phases, law, eq. 1, guard.
+    tick: TaskController<f64, OuterLaw<f64, 6>, 6, 6>,
     s: f64,
     path_speed: f64,
     tracking_ticks: u64,
@@ -568,20 +556,49 @@ pub struct ContactTask<P> {
     path_ended: bool,
     depart_sent: bool,
     last_guard: Option<GuardFault>,
-    tick: u64,
+    tick_count: u64,
     outcome: Outcome,
     trace: Trace,
     events: Vec<TaskEvent>,
 }
 
-/// The gains in force at gain scale `scale`: `g` itself at 1; below 1 (the
-/// impact) `K_p` and `K_d` scaled, no integral action, `K_v` and `K_ff`
-/// kept.
-fn scaled(g: &OuterGains<f64, 6>, scale: f64) -> OuterGains<f64, 6> {
-    if scale >= 1.0 {
-        return *g;
+/// How the robot's interface takes the normal's command while the law is
+/// not in charge ([`TaskHooks`]): a pose offset is the target itself (the
+/// defaults), an increment the step from the measured offset to the target,
+/// a twist the phase's velocity; the other force axes of an increment or a
+/// twist follow the path.
+#[derive(Clone, Copy, Debug)]
+enum Form {
+    Pose,
+    Increment,
+    Twist,
+}
+
+impl TaskHooks<f64> for Form {
+    fn normal_command(&mut self, target: f64, position: f64, velocity: f64) -> f64 {
+        match self {
+            Form::Pose => target,
+            Form::Increment => target - position,
+            Form::Twist => velocity,
+        }
     }
-    OuterGains { kp: g.kp * scale, kd: g.kd * scale, ki: Vector6::zeros(), kv: g.kv, kff: g.kff }
+
+    fn held_command(&mut self, last: f64, path: f64) -> f64 {
+        match self {
+            Form::Pose => last,
+            Form::Increment | Form::Twist => path,
+        }
+    }
+}
+
+impl Interface {
+    fn form(&self) -> Form {
+        match self {
+            Interface::Pose => Form::Pose,
+            Interface::Increment => Form::Increment,
+            Interface::Twist | Interface::Speedl(_) => Form::Twist,
+        }
+    }
 }
 
 fn ticks(seconds: f64, period: f64) -> u64 {
@@ -640,16 +657,17 @@ impl<P: Path> ContactTask<P> {
             Interface::Pose => dev,
             _ => Vector6::zeros(),
         };
-        let mut guard = Guard::new(cfg.guard)?;
-        guard.reset(&command);
+        let controller = ForceControllerConfig {
+            conditioner: cfg.conditioner,
+            selection: cfg.selection,
+            guard: cfg.guard,
+            contact_threshold: Vector6::repeat(cfg.phases.contact_threshold),
+        };
+        let tick_cfg = TaskControllerConfig { controller, phases: cfg.phases, normal: cfg.normal, normal_sign: 1.0 };
+        let mut tick = TaskController::new(tick_cfg, OuterLaw::new(cfg.law)?)?;
+        tick.hold(&command);
         Ok(Self {
-            conditioner: Conditioner::new(cfg.conditioner)?,
-            phases: PhaseMachine::new(cfg.phases)?,
-            law: OuterLaw::new(cfg.law)?,
-            guard,
-            scale: 0.0,
-            command,
-            normal_target: None,
+            tick,
             s: 0.0,
             path_speed: 0.0,
             tracking_ticks: 0,
@@ -660,7 +678,7 @@ impl<P: Path> ContactTask<P> {
             path_ended: false,
             depart_sent: false,
             last_guard: None,
-            tick: 0,
+            tick_count: 0,
             outcome: Outcome::Running,
             trace: Trace::new(&TASK_COLUMNS),
             events: Vec::new(),
@@ -678,7 +696,7 @@ impl<P: Path> ContactTask<P> {
 
     /// The current phase.
     pub fn phase(&self) -> Phase {
-        self.phases.phase()
+        self.tick.phase()
     }
 
     /// The path parameter, m.
@@ -688,7 +706,7 @@ impl<P: Path> ContactTask<P> {
 
     /// The law (its gains in force, integral, output).
     pub fn law(&self) -> &OuterLaw<f64, 6> {
-        &self.law
+        self.tick.controller().law()
     }
 
     /// How the task stands.
@@ -698,7 +716,7 @@ impl<P: Path> ContactTask<P> {
 
     /// Time of the next period, s.
     pub fn time(&self) -> f64 {
-        self.tick as f64 * self.period
+        self.tick_count as f64 * self.period
     }
 
     fn event(&mut self, kind: TaskEventKind) {
@@ -726,25 +744,21 @@ impl<P: Path> ContactTask<P> {
         let twist = cell.arm().tcp_twist();
         let measured = cell.measured_wrench();
         let raw = frame.to_task(&measured);
-        let cond = self.conditioner.step(&raw, &Vector6::zeros());
-        let f = self.cfg.selection.forces(&cond.value);
         let true_f = self.cfg.selection.forces(&frame.to_task(cell.wrench()))[n];
         let plan = self.path.pose(self.s);
         let dev = frame.to_task(&pose_error(&plan, &x));
         let plan_twist = frame.to_task(&self.plan_twist(self.path_speed));
 
         if self.outcome != Outcome::Running {
+            let f = self.tick.controller().selection().forces(&raw)[n];
             let cmd = self.stop_command(&x);
             cell.period(&cmd);
-            self.tick += 1;
-            return TaskStep { phase: self.phases.phase(), force: f[n], command: cmd, outcome: self.outcome };
-        }
-        if let Some(fault) = cond.fault {
-            return self.stop(cell, &x, StopReason::Sensor(fault), f[n]);
+            self.tick_count += 1;
+            return TaskStep { phase: self.tick.phase(), force: f, command: cmd, outcome: self.outcome };
         }
 
         // The task program.
-        let program = if self.tick == 0 {
+        let program = if self.tick_count == 0 {
             Some(PhaseCommand::Approach)
         } else if self.path_ended && !self.depart_sent && self.end_ticks >= self.dwell_after_ticks {
             self.depart_sent = true;
@@ -752,73 +766,44 @@ impl<P: Path> ContactTask<P> {
         } else {
             None
         };
-        let fd = Vector6::from_fn(|i, _| if self.cfg.selection.is_force(i) { self.cfg.force_ref[i] } else { 0.0 });
-        let ph = self.phases.step(&PhaseInput { force: f[n], force_ref: fd[n], command: program });
-        if let Some(e) = ph.event {
-            self.event(TaskEventKind::Phase(e));
-        }
-
-        // The law.
-        let input = OuterInput { force_ref: fd, force: f, velocity: frame.to_task(&twist) };
-        let engaging = ph.event.is_some_and(|e| e.to == Phase::Impact);
-        if ph.gain_scale > 0.0 && (engaging || ph.gain_scale != self.scale) {
-            // The gains are finite and non-negative: scaling by (0, 1] keeps them so.
-            let _ = self.law.set_gains(&scaled(&self.cfg.law.gains, ph.gain_scale));
-            self.scale = ph.gain_scale;
-        }
-        let u = if engaging {
-            self.law.engage(&self.command, &input)
-        } else if ph.gain_scale > 0.0 {
-            self.law.step(&input)
-        } else {
-            *self.law.output()
-        };
-
-        // The path in the interface's units, and eq. 1.
+        // The path in the interface's units; the measured position such that
+        // `position − path` is the deviation from the plan, and on the
+        // normal the measured offset from the plan (where its target starts
+        // when the law lets go).
         let path_term = match self.interface {
             Interface::Pose => Vector6::zeros(),
             Interface::Increment => -dev + plan_twist * self.period,
             Interface::Twist | Interface::Speedl(_) => -dev * self.cfg.servo_gain + plan_twist,
         };
-        let law_in_charge = ph.gain_scale > 0.0;
-        let normal = if law_in_charge {
-            self.normal_target = None;
-            u[n]
-        } else {
-            // The phase machine's velocity along the normal: a target offset
-            // from the plan integrated by v T from where the robot is when the
-            // law lets go (not from the law's last pose offset, which lies
-            // inside the surface by what the loop's compliance needed for the
-            // force: re-approaching from there would be a lunge).
-            let a = self.normal_target.unwrap_or(dev[n]) + ph.velocity * self.period;
-            self.normal_target = Some(a);
-            match self.interface {
-                Interface::Pose => a,
-                Interface::Increment => a - dev[n],
-                Interface::Twist | Interface::Speedl(_) => ph.velocity,
-            }
+        let mut position = path_term + dev;
+        position[n] = dev[n];
+        let sample = ControllerInput {
+            raw,
+            gravity: Vector6::zeros(),
+            force_ref: self.cfg.force_ref,
+            path: path_term,
+            position,
+            velocity: frame.to_task(&twist),
         };
-        let y = Vector6::from_fn(|i, _| {
-            if i == n {
-                normal
-            } else if self.cfg.selection.is_force(i) && law_in_charge {
-                u[i]
-            } else {
-                path_term[i]
-            }
-        });
-        let g = self.guard.step(&self.cfg.selection, &y, &path_term, &(path_term + dev), &f);
-        match g.fault {
-            Some(fault @ GuardFault::ForceLimit { .. }) => {
+        let out = self.tick.step(&TaskInput { sample, sequence: None, command: program }, &mut self.interface.form());
+        let (ph, f) = (out.phase, out.force);
+        if let Some(e) = ph.event {
+            self.event(TaskEventKind::Phase(e));
+        }
+        match out.fault {
+            Some(Fault::Sensor(fault)) => return self.stop(cell, &x, StopReason::Sensor(fault), f[n]),
+            Some(Fault::Guard(fault @ GuardFault::ForceLimit { .. })) => {
                 return self.stop(cell, &x, StopReason::ForceLimit(fault), f[n]);
             }
-            Some(fault) if self.last_guard != Some(fault) => self.event(TaskEventKind::Guard(fault)),
+            Some(Fault::Guard(fault)) if self.last_guard != Some(fault) => self.event(TaskEventKind::Guard(fault)),
             _ => {}
         }
-        self.last_guard = g.fault;
-        self.command = g.command;
+        self.last_guard = match out.fault {
+            Some(Fault::Guard(fault)) => Some(fault),
+            _ => None,
+        };
 
-        let yb = frame.to_base(&g.command);
+        let yb = frame.to_base(&out.command);
         let cmd = match &mut self.interface {
             Interface::Pose => Command::Pose(compose(&plan, &yb)),
             Interface::Increment => Command::Increment(yb),
@@ -828,10 +813,11 @@ impl<P: Path> ContactTask<P> {
 
         let (kz, active) = if self.cfg.record_stiffness { self.stiffness(cell) } else { (f64::NAN, f64::NAN) };
         let rot = pose_error(&plan, &x);
+        let fd = if self.cfg.selection.is_force(n) { self.cfg.force_ref[n] } else { 0.0 };
         self.trace.push(&[
             t,
             phase_code(ph.phase),
-            fd[n],
+            fd,
             f[n],
             true_f,
             measured[0],
@@ -844,16 +830,16 @@ impl<P: Path> ContactTask<P> {
             rot[4],
             rot[5],
             self.s,
-            g.command[n],
-            u[n],
-            if law_in_charge { ph.gain_scale } else { 0.0 },
+            out.command[n],
+            out.law[n],
+            ph.gain_scale,
             kz,
             active,
             if true_f > 0.0 { 1.0 } else { 0.0 },
         ]);
 
         cell.period(&cmd);
-        self.tick += 1;
+        self.tick_count += 1;
         self.advance(ph.path_may_advance, ph.phase == Phase::Tracking);
         if ph.phase == Phase::Done {
             self.outcome = Outcome::Completed;
@@ -906,13 +892,13 @@ impl<P: Path> ContactTask<P> {
         reason: StopReason,
         force: f64,
     ) -> TaskStep {
-        self.phases.step(&PhaseInput { force: 0.0, force_ref: 0.0, command: Some(PhaseCommand::Abort) });
+        self.tick.abort();
         self.event(TaskEventKind::Stop(reason));
         self.outcome = Outcome::Stopped(reason);
         let cmd = self.stop_command(x);
         cell.period(&cmd);
-        self.tick += 1;
-        TaskStep { phase: self.phases.phase(), force, command: cmd, outcome: self.outcome }
+        self.tick_count += 1;
+        TaskStep { phase: self.tick.phase(), force, command: cmd, outcome: self.outcome }
     }
 
     /// Eq. 12's stiffness and the loop's active stiffness along the normal.

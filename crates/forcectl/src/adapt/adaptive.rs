@@ -5,7 +5,7 @@ use nalgebra::SVector;
 use super::{AdaptiveGain, AdaptiveGainConfig, StiffnessEstimator, StiffnessEstimatorConfig};
 use crate::Scalar;
 use crate::error::ConfigError;
-use crate::law::{AdaptableGain, ForceLaw, LawInput};
+use crate::law::{AdaptableGain, ForceLaw, LawInput, ScaledLaw};
 
 /// The direct model-reference adaptive force law of seed 1 §2.3: every main
 /// tick the [`StiffnessEstimator`] updates `K̂_se` from the filtered
@@ -40,6 +40,8 @@ pub struct Adaptive<T: Scalar, L, const N: usize> {
     law: L,
     estimator: StiffnessEstimator<T, N>,
     gain: AdaptiveGain<T, N>,
+    /// The task phases' gain scale in force ([`ScaledLaw`]), 1 at full gain.
+    scale: T,
 }
 
 impl<T: Scalar, L: AdaptableGain<T, N>, const N: usize> Adaptive<T, L, N> {
@@ -54,7 +56,7 @@ impl<T: Scalar, L: AdaptableGain<T, N>, const N: usize> Adaptive<T, L, N> {
         let estimator = StiffnessEstimator::new(estimator)?;
         let gain = AdaptiveGain::new(gain)?;
         law.set_loop_gain(gain.gain());
-        Ok(Self { law, estimator, gain })
+        Ok(Self { law, estimator, gain, scale: T::one() })
     }
 
     /// Enables the estimator (after a successful `CALIBRATE FS`).
@@ -87,7 +89,7 @@ impl<T: Scalar, L: AdaptableGain<T, N>, const N: usize> Adaptive<T, L, N> {
     pub fn reset(&mut self) {
         self.estimator.reset();
         self.gain.reset();
-        self.law.set_loop_gain(self.gain.gain());
+        self.law.set_loop_gain(&(*self.gain.gain() * self.scale));
     }
 }
 
@@ -96,7 +98,11 @@ impl<T: Scalar, L: AdaptableGain<T, N>, const N: usize> ForceLaw<T, N> for Adapt
     fn step(&mut self, input: &LawInput<T, N>) -> SVector<T, N> {
         let estimate = self.estimator.step(&input.force, &input.position, &input.contact);
         let k_f = self.gain.step(&estimate, &self.estimator.has_data());
-        self.law.step_at_loop_gain(&k_f, input)
+        if self.scale == T::one() {
+            self.law.step_at_loop_gain(&k_f, input)
+        } else {
+            self.law.step_at_loop_gain(&(k_f * self.scale), input)
+        }
     }
 
     fn engage(&mut self, command: &SVector<T, N>, input: &LawInput<T, N>) {
@@ -106,5 +112,17 @@ impl<T: Scalar, L: AdaptableGain<T, N>, const N: usize> ForceLaw<T, N> for Adapt
     #[inline]
     fn output(&self) -> &SVector<T, N> {
         self.law.output()
+    }
+}
+
+/// The scale multiplies the adapted gain: `K_f = scale · K_0 / K̂_se`
+/// ([`ScaledLaw`]); the estimator and the adaptive gain step as at full
+/// gain.
+impl<T: Scalar, L: AdaptableGain<T, N>, const N: usize> ScaledLaw<T, N> for Adaptive<T, L, N> {
+    fn rescale_gain(&mut self, from: T, to: T) {
+        if crate::law::interface::is_scale(from) && crate::law::interface::is_scale(to) {
+            self.scale = to;
+            self.law.set_loop_gain(&(*self.gain.gain() * to));
+        }
     }
 }

@@ -66,6 +66,68 @@ pub trait AdaptableGain<T: Scalar, const N: usize>: ForceLaw<T, N> {
     }
 }
 
+/// A law the task phases can run below its full loop gain: the reduced
+/// impact gain of Pérez-Ubeda et al. 2020 §5.3 ("a proportional gain of
+/// less value until reaching the reference force"; §3: the impact is the
+/// most critical part of the task).
+///
+/// The gain scale has one meaning for every law: the law runs at `scale`
+/// times the loop gain it would use at full gain — eq. 9's `K_f` (Nemec &
+/// Zlajpah 1994), fixed or set by the adaptive gain `K_0 / K̂_se`, or the
+/// force-error gains `K_p`, `K_d`, `K_i` of a Pérez-Ubeda et al. 2020
+/// Table 1 law together (as [`AdaptableGain`] retunes them, so the law's
+/// zeros stay where they were; `K_v` and `K_ff` are kept). A change of
+/// scale is bumpless, and costs nothing on the ticks between changes.
+///
+/// ```
+/// use forcectl::law::{ForceLaw, LawInput, ScaledLaw};
+/// use forcectl::{IncrementalPi, IncrementalPiConfig, OutputLimits};
+/// use nalgebra::Vector1;
+/// let v = Vector1::<f64>::new;
+/// let limits = OutputLimits { max: v(1.0), max_rate: v(100.0), period: 0.01 };
+/// let cfg = IncrementalPiConfig { gain: v(0.01), xi: v(0.5), limits };
+/// let (mut full, mut half) = (IncrementalPi::new(cfg).unwrap(), IncrementalPi::new(cfg).unwrap());
+/// let input = LawInput { force_ref: v(10.0), force: v(2.0), velocity: v(0.0), position: v(0.0), contact: [true] };
+/// // Eq. 9 from rest: K_f (e(k) − ξ e(k−1)) = K_f · 8 N; at half the gain, half of it.
+/// half.rescale_gain(1.0, 0.5);
+/// assert!((ForceLaw::step(&mut full, &input)[0] - 0.08).abs() < 1e-15);
+/// assert!((ForceLaw::step(&mut half, &input)[0] - 0.04).abs() < 1e-15);
+/// half.rescale_gain(0.5, 1.0);
+/// assert_eq!(half.gain()[0], 0.01);
+/// ```
+pub trait ScaledLaw<T: Scalar, const N: usize>: ForceLaw<T, N> {
+    /// Changes the scale of the loop gain from `from` (the scale in force)
+    /// to `to`, both in `(0, 1]`; anything else leaves the law unchanged.
+    fn rescale_gain(&mut self, from: T, to: T);
+}
+
+/// Whether `scale` is a gain scale: in `(0, 1]`.
+#[inline]
+pub(crate) fn is_scale<T: Scalar>(scale: T) -> bool {
+    scale > T::zero() && scale <= T::one()
+}
+
+/// [`ScaledLaw::rescale_gain`] of an [`AdaptableGain`] law: its loop gain
+/// times `to / from` (bumpless, as every retune).
+fn rescale_loop_gain<T: Scalar, L: AdaptableGain<T, N>, const N: usize>(law: &mut L, from: T, to: T) {
+    if is_scale(from) && is_scale(to) && from != to {
+        let gain = law.loop_gain() * (to / from);
+        law.set_loop_gain(&gain);
+    }
+}
+
+impl<T: Scalar, const N: usize> ScaledLaw<T, N> for IncrementalPi<T, N> {
+    fn rescale_gain(&mut self, from: T, to: T) {
+        rescale_loop_gain(self, from, to);
+    }
+}
+
+impl<T: Scalar, const N: usize> ScaledLaw<T, N> for OuterLaw<T, N> {
+    fn rescale_gain(&mut self, from: T, to: T) {
+        rescale_loop_gain(self, from, to);
+    }
+}
+
 impl<T: Scalar, const N: usize> ForceLaw<T, N> for IncrementalPi<T, N> {
     #[inline]
     fn step(&mut self, input: &LawInput<T, N>) -> SVector<T, N> {

@@ -44,12 +44,12 @@
 //! clamped terms) are kept out of line.
 
 mod incremental_pi;
-mod interface;
+pub(crate) mod interface;
 mod limits;
 mod outer;
 
 pub use incremental_pi::{IncrementalPi, IncrementalPiConfig};
-pub use interface::{AdaptableGain, ForceLaw, LawInput};
+pub use interface::{AdaptableGain, ForceLaw, LawInput, ScaledLaw};
 pub use limits::{Limiter, OutputLimits, Saturation};
 pub use outer::{DEFAULT_TRANSFER_TIME_CONSTANT, OuterGains, OuterInput, OuterLaw, OuterLawConfig};
 

@@ -12,6 +12,8 @@
 //! such as seed 1's RIKO 106, or straight to the inner loop of seed 2's UR3.
 //! The controller owns no timing: it is stepped once per main period.
 
+mod task;
+
 use core::fmt;
 
 use nalgebra::SVector;
@@ -23,6 +25,8 @@ use crate::hybrid::Selection;
 use crate::law::{ForceLaw, LawInput};
 use crate::sensor::{Conditioned, Conditioner, ConditionerConfig, SensorFault};
 use crate::validate::Check;
+
+pub use task::{TaskController, TaskControllerConfig, TaskHooks, TaskInput, TaskOutput};
 
 const CHECK: Check = Check::new("ForceController");
 
@@ -83,6 +87,17 @@ impl fmt::Display for Fault {
 }
 
 impl core::error::Error for Fault {}
+
+/// A sample after the first stage of a main tick: conditioned, and routed
+/// to the task axes as the law's input.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Routed<T, const N: usize, const M: usize> {
+    /// The conditioned sample and its fault.
+    pub(crate) conditioned: Conditioned<T, M>,
+    /// The law's input: the routed force, the reference on force axes, the
+    /// contact flags, the measured motion.
+    pub(crate) law: LawInput<T, N>,
+}
 
 /// Outputs of one main tick.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -162,8 +177,8 @@ impl<T: Scalar, L: ForceLaw<T, N>, const N: usize, const M: usize> ForceControll
     /// One main tick.
     #[inline]
     pub fn step(&mut self, input: &ControllerInput<T, N, M>) -> ControllerOutput<T, N> {
-        let conditioned = self.conditioner.step(&input.raw, &input.gravity);
-        self.finish(input, conditioned)
+        let routed = self.route(input, None);
+        self.act(input, &routed)
     }
 
     /// One main tick on a sample that carries the sensor's sequence number
@@ -203,26 +218,52 @@ impl<T: Scalar, L: ForceLaw<T, N>, const N: usize, const M: usize> ForceControll
     /// ```
     #[inline]
     pub fn step_sequenced(&mut self, input: &ControllerInput<T, N, M>, sequence: u32) -> ControllerOutput<T, N> {
-        let conditioned = self.conditioner.step_sequenced(&input.raw, &input.gravity, sequence);
-        self.finish(input, conditioned)
+        let routed = self.route(input, Some(sequence));
+        self.act(input, &routed)
     }
 
-    /// The rest of a main tick once the sample is conditioned.
+    /// The law at full gain on a routed sample, then the hybrid combination
+    /// and the guard.
     #[inline]
-    fn finish(&mut self, input: &ControllerInput<T, N, M>, conditioned: Conditioned<T, M>) -> ControllerOutput<T, N> {
+    fn act(&mut self, input: &ControllerInput<T, N, M>, routed: &Routed<T, N, M>) -> ControllerOutput<T, N> {
+        if routed.conditioned.fault.is_some() {
+            return self.finish(input, routed, None);
+        }
+        let x_f = self.law.step(&routed.law);
+        self.finish(input, routed, Some(&x_f))
+    }
+
+    /// The first stage of a main tick: the sample conditioned (with the
+    /// sensor's sequence number, if it has one), routed to the task axes by
+    /// FSEL, the contact flags and the law's input.
+    #[inline]
+    pub(crate) fn route(&mut self, input: &ControllerInput<T, N, M>, sequence: Option<u32>) -> Routed<T, N, M> {
+        let conditioned = match sequence {
+            Some(k) => self.conditioner.step_sequenced(&input.raw, &input.gravity, k),
+            None => self.conditioner.step(&input.raw, &input.gravity),
+        };
         let force = self.selection.forces(&conditioned.value);
         let contact = self.contact(&force);
-        if let Some(fault) = conditioned.fault {
-            return ControllerOutput {
-                command: *self.guard.command(),
-                force,
-                contact,
-                fault: Some(Fault::Sensor(fault)),
-            };
-        }
-        let law_input = self.law_input(input, force, contact);
-        let x_f = self.law.step(&law_input);
-        let y_d = self.selection.combine(&x_f, &input.path);
+        let law = self.law_input(input, force, contact);
+        Routed { conditioned, law }
+    }
+
+    /// The last stage of a main tick: the force axes' commands `x_f`
+    /// combined with the path (eq. 1) and guarded. Without `x_f` (a faulted
+    /// sample) the last command is held and the sensor fault reported.
+    #[inline]
+    pub(crate) fn finish(
+        &mut self,
+        input: &ControllerInput<T, N, M>,
+        routed: &Routed<T, N, M>,
+        x_f: Option<&SVector<T, N>>,
+    ) -> ControllerOutput<T, N> {
+        let (force, contact) = (routed.law.force, routed.law.contact);
+        let (Some(x_f), None) = (x_f, routed.conditioned.fault) else {
+            let fault = routed.conditioned.fault.map(Fault::Sensor);
+            return ControllerOutput { command: *self.guard.command(), force, contact, fault };
+        };
+        let y_d = self.selection.combine(x_f, &input.path);
         let guarded = self.guard.step(&self.selection, &y_d, &input.path, &input.position, &force);
         ControllerOutput { command: guarded.command, force, contact, fault: guarded.fault.map(Fault::Guard) }
     }
@@ -232,12 +273,14 @@ impl<T: Scalar, L: ForceLaw<T, N>, const N: usize, const M: usize> ForceControll
     /// and the guard holds it. Call it when force control is switched on
     /// mid-task. `input` gives the forces the law sees at that instant.
     pub fn engage(&mut self, command: &SVector<T, N>, input: &ControllerInput<T, N, M>) {
-        let conditioned = self.conditioner.step(&input.raw, &input.gravity);
-        let force = self.selection.forces(&conditioned.value);
-        let contact = self.contact(&force);
-        let law_input = self.law_input(input, force, contact);
-        self.law.engage(command, &law_input);
+        let routed = self.route(input, None);
+        self.law.engage(command, &routed.law);
         self.guard.reset(command);
+    }
+
+    /// The guard, mutably (to hold a command when a task starts).
+    pub(crate) fn guard_mut(&mut self) -> &mut Guard<T, N> {
+        &mut self.guard
     }
 
     /// Clears a latched force stop (see [`Guard::clear`]).
