@@ -17,7 +17,8 @@ use std::time::{Duration, Instant};
 
 use forcectl_log::{Axes, JointSample, LogMessage};
 
-use super::interp::{Interpreter, Logger, Robot, RunError, RunErrorKind, Status};
+use super::interp::{Interpreter, Logger, Robot};
+use super::report::{RunError, RunErrorKind, Status};
 
 /// A monotonic clock the loop can sleep on.
 pub trait Clock {

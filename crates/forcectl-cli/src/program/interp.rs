@@ -6,8 +6,8 @@
 //! [`Interpreter::new`] builds everything the run needs before the loop: the
 //! steps, the per-step and per-FTRACK reports (sized to the program), the
 //! event labels. [`Interpreter::tick`] then only computes: the FTRACK's
-//! [`ForceController`] and [`PhaseMachine`] are plain values built on the
-//! stack when an FTRACK starts (their construction allocates nothing), the
+//! [`TaskController`](forcectl::TaskController) is a plain value built on
+//! the stack when an FTRACK starts (its construction allocates nothing), the
 //! calibration is a [`BiasCalibration`] value, and every log message is a
 //! fixed-size value handed to the [`Logger`] (`forcectl run` gives it to a
 //! bounded queue that never blocks). `tests/run_alloc.rs` counts the
@@ -15,40 +15,20 @@
 //!
 //! # The controller of an FTRACK
 //!
-//! Per tick, in the task frame (the tool frame at the FTRACK's start):
-//!
-//! ```text
-//! raw channels ─► Conditioner ─► Selection::forces ─► normal force ─► PhaseMachine ─► phase, gain scale, velocity
-//!                                                                          │
-//!   approach / lost:  normal command += sign(F_d) v T   (other axes hold)  │
-//!   impact / tracking: ForceController (conditioning, FSEL routing,       ◄┘
-//!                      Adaptive<IncrementalPi> at the gain scale, eq. 1 combination, guard)
-//!   tracking:          path on the position axes += c_i T
-//! command (task coordinates) ─► tool pose ─► flange pose ─► robot
-//! ```
-//!
-//! The law is seed 1's incremental PI (eq. 9) behind the adaptive gain of
-//! §2.3 (`K_f = K_0/K̂_se` per axis, armed by CALIBRATE FS); the reduced
-//! impact gain of seed 2 §5.3 scales the law's increment ([`GainScaled`]).
+//! An FTRACK runs the core's task tick ([`forcectl::TaskController`]) in
+//! the tool frame at the FTRACK's start; [`super::track`] builds it and
+//! keeps the FTRACK's path and report.
 
-use std::f64::consts::PI;
-use std::fmt;
-
-use forcectl::adapt::Adaptive;
-use forcectl::law::{ForceLaw, LawInput};
-use forcectl::{
-    AdaptiveGainConfig, BiasCalibration, BiasCalibrationConfig, CalibrationStatus, Conditioner, ConditionerConfig,
-    ConfigError, ControllerInput, Fault, ForceController, ForceControllerConfig, GuardConfig, GuardFault,
-    IncrementalPi, IncrementalPiConfig, OutputLimits, Phase, PhaseCommand, PhaseConfig, PhaseInput, PhaseMachine,
-    Refusal, Selection, StiffnessEstimatorConfig,
-};
+use forcectl::{BiasCalibration, BiasCalibrationConfig, CalibrationStatus, ConfigError, Fault, GuardFault, Phase};
 use forcectl_log::{Axes, ControllerSample, Event, ForceSample, LogMessage, PoseSample, Quaternion, Vector3 as LogVec};
 use forcectl_model::IkError;
 use forcectl_sim::scenario::deburr::Snapshot;
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
 
-use super::ast::{Axis, ToolPose, Until};
-use super::check::{Action, CellInfo, Goal, Speeds, Step, Target, Task, Track};
+use super::ast::{Axis, ToolPose};
+use super::check::{Action, CellInfo, Speeds, Step, Target, Task};
+use super::report::{Counters, RunError, RunErrorKind, Status, StepReport, TrackReport};
+use super::track::{Tracking, axes6};
 
 /// What the interpreter needs of a robot: the main CPU's inputs and its
 /// command, once per main tick, and the cell's digital inputs.
@@ -162,322 +142,6 @@ pub struct RunConfig {
     pub calibration_settle: u32,
 }
 
-/// An error at run time, with the statement it happened in.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RunError {
-    /// 1-based line of the statement.
-    pub line: usize,
-    /// 1-based column of its command.
-    pub column: usize,
-    /// Its keyword.
-    pub keyword: &'static str,
-    /// Simulated time, s.
-    pub time_s: f64,
-    /// What went wrong.
-    pub kind: RunErrorKind,
-}
-
-/// What went wrong at run time.
-#[derive(Clone, Debug, PartialEq)]
-pub enum RunErrorKind {
-    /// CALIBRATE FS with the tool on the workpiece.
-    CalibrateInContact,
-    /// CALIBRATE FS refused by the calibration (spread, fault).
-    CalibrationRefused(Refusal),
-    /// No contact within the approach limit.
-    NoContact {
-        /// Travel along the normal, m.
-        travelled: f64,
-    },
-    /// A force or torque above the limit: the guard stopped the motion.
-    ForceLimit {
-        /// The axis.
-        axis: Axis,
-        /// The force (N) or torque (N m) seen.
-        value: f64,
-        /// The limit.
-        limit: f64,
-    },
-    /// The FTRACK did not end within the time limit.
-    TimeLimit {
-        /// The limit, s.
-        limit: f64,
-        /// What it waited for.
-        until: Until,
-    },
-    /// A pose the inverse kinematics cannot reach.
-    OutOfReach(IkError),
-    /// The approach speed is above MAXSP.
-    ApproachTooFast {
-        /// m/s.
-        speed: f64,
-        /// MAXSP, m/s.
-        limit: f64,
-    },
-    /// A block refused the configuration the statement led to.
-    Config(ConfigError),
-}
-
-impl fmt::Display for RunError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "line {}, column {} ({}), at t = {:.2} s: ", self.line, self.column, self.keyword, self.time_s)?;
-        match &self.kind {
-            RunErrorKind::CalibrateInContact => f.write_str(
-                "CALIBRATE FS while the tool touches the workpiece: the bias would absorb the contact force; \
-                 move the tool clear (APPRO with an offset, DEPART) before calibrating",
-            ),
-            RunErrorKind::CalibrationRefused(r) => {
-                write!(f, "{r}; keep the arm still and clear of the workpiece during CALIBRATE FS")
-            }
-            RunErrorKind::NoContact { travelled } => write!(
-                f,
-                "no contact after {:.1} mm of approach along the normal: the workpiece is not where the taught \
-                 location says, or the FTRACK force has the wrong sign for the pressing direction",
-                travelled * 1e3
-            ),
-            RunErrorKind::ForceLimit { axis, value, limit } => write!(
-                f,
-                "{} {value:.1} {} on {axis} exceeds the limit of {limit} {}: the motion was stopped; lower the \
-                 FTRACK reference or the approach speed",
-                if axis.is_translational() { "force" } else { "torque" },
-                axis.force_unit(),
-                axis.force_unit()
-            ),
-            RunErrorKind::TimeLimit { limit, until } => match until {
-                Until::Signal(n) => write!(
-                    f,
-                    "FTRACK waited {limit} s for input {n}, which did not come: check what raises it \
-                     (--signal {n}=SECONDS), or raise --time-limit"
-                ),
-                Until::Time(t) => write!(f, "FTRACK of {t} s exceeds the time limit of {limit} s: raise --time-limit"),
-            },
-            RunErrorKind::OutOfReach(e) => write!(f, "the commanded pose is out of the arm's reach ({e})"),
-            RunErrorKind::ApproachTooFast { speed, limit } => write!(
-                f,
-                "the approach speed {:.1} mm/s is above MAXSP ({:.1} mm/s): lower --approach-speed",
-                speed * 1e3,
-                limit * 1e3
-            ),
-            RunErrorKind::Config(e) => write!(f, "configuration refused: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for RunError {}
-
-/// The law with the impact phase's reduced gain: each step's increment of
-/// the wrapped law is scaled by `scale` and the law continues from the
-/// scaled output (for the incremental PI of eq. 9 this is exactly eq. 9 at
-/// `scale · K_f`; the estimator behind an [`Adaptive`] sees the true
-/// forces and positions).
-#[derive(Clone, Copy, Debug)]
-pub struct GainScaled<L> {
-    law: L,
-    /// The scale of the increments, in (0, 1].
-    pub scale: f64,
-}
-
-impl<L> GainScaled<L> {
-    /// `law` at full gain.
-    pub fn new(law: L) -> Self {
-        Self { law, scale: 1.0 }
-    }
-
-    /// The wrapped law.
-    pub fn law(&self) -> &L {
-        &self.law
-    }
-
-    /// The wrapped law, mutably.
-    pub fn law_mut(&mut self) -> &mut L {
-        &mut self.law
-    }
-}
-
-impl<L: ForceLaw<f64, 6>> ForceLaw<f64, 6> for GainScaled<L> {
-    fn step(&mut self, input: &LawInput<f64, 6>) -> SVector<f64, 6> {
-        let prev = *self.law.output();
-        let next = self.law.step(input);
-        if self.scale >= 1.0 {
-            return next;
-        }
-        let out = prev + (next - prev) * self.scale;
-        self.law.engage(&out, input);
-        out
-    }
-
-    fn engage(&mut self, command: &SVector<f64, 6>, input: &LawInput<f64, 6>) {
-        self.law.engage(command, input);
-    }
-
-    fn output(&self) -> &SVector<f64, 6> {
-        self.law.output()
-    }
-}
-
-/// The FTRACK law: eq. 9 behind the adaptive gain, with the impact scale.
-pub type TrackLaw = GainScaled<Adaptive<f64, IncrementalPi<f64, 6>, 6>>;
-
-/// Running mean, deviation and range.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Stats {
-    /// Samples.
-    pub n: u64,
-    /// Mean.
-    pub mean: f64,
-    m2: f64,
-    /// Smallest.
-    pub min: f64,
-    /// Largest.
-    pub max: f64,
-}
-
-impl Stats {
-    fn push(&mut self, x: f64) {
-        if self.n == 0 {
-            self.min = x;
-            self.max = x;
-        }
-        self.n += 1;
-        let d = x - self.mean;
-        self.mean += d / self.n as f64;
-        self.m2 += d * (x - self.mean);
-        self.min = self.min.min(x);
-        self.max = self.max.max(x);
-    }
-
-    /// Standard deviation (population), 0 below two samples.
-    pub fn std(&self) -> f64 {
-        if self.n < 2 { 0.0 } else { (self.m2 / self.n as f64).sqrt() }
-    }
-}
-
-/// Time after entering the approach or the re-approach from which
-/// [`TrackReport::approach_speed_max`] counts, s.
-pub const APPROACH_SETTLE: f64 = 0.1;
-
-/// Index of a phase in [`TrackReport::phase_seconds`].
-pub const fn phase_index(p: Phase) -> usize {
-    match p {
-        Phase::Idle => 0,
-        Phase::Approach => 1,
-        Phase::Impact => 2,
-        Phase::Tracking => 3,
-        Phase::Lost => 4,
-        Phase::Depart => 5,
-        Phase::Done => 6,
-    }
-}
-
-/// The phases in [`phase_index`] order.
-pub const PHASES: [Phase; 7] =
-    [Phase::Idle, Phase::Approach, Phase::Impact, Phase::Tracking, Phase::Lost, Phase::Depart, Phase::Done];
-
-/// How one FTRACK went.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrackReport {
-    /// Its line.
-    pub line: usize,
-    /// Start and end, s (end NaN while running).
-    pub start_s: f64,
-    /// End, s.
-    pub end_s: f64,
-    /// Time spent in each phase ([`phase_index`]), s.
-    pub phase_seconds: [f64; 7],
-    /// When each phase was first entered, s (NaN: never).
-    pub phase_first: [f64; 7],
-    /// Contact losses (tracking or impact to lost).
-    pub contact_losses: u32,
-    /// The normal force during tracking, N (sign: positive pressing).
-    pub normal: Stats,
-    /// Per axis, the force or torque during tracking (force axes).
-    pub tracking: [Stats; 6],
-    /// Per axis, the largest `|F|` over the whole FTRACK.
-    pub peak: [f64; 6],
-    /// The largest measured speed towards the surface along the normal
-    /// while approaching or re-approaching, m/s, from
-    /// [`APPROACH_SETTLE`] after the phase began (before that the robot
-    /// still answers the phase change: after a contact loss, the servo's
-    /// deflection under the last contact force springs back).
-    pub approach_speed_max: f64,
-    /// The largest normal force after a re-contact (lost → impact and what
-    /// followed until tracking), N.
-    pub recontact_peak: f64,
-}
-
-impl TrackReport {
-    fn new(line: usize) -> Self {
-        Self {
-            line,
-            start_s: f64::NAN,
-            end_s: f64::NAN,
-            phase_seconds: [0.0; 7],
-            phase_first: [f64::NAN; 7],
-            contact_losses: 0,
-            normal: Stats::default(),
-            tracking: [Stats::default(); 6],
-            peak: [0.0; 6],
-            approach_speed_max: 0.0,
-            recontact_peak: 0.0,
-        }
-    }
-}
-
-/// When a step ran.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepReport {
-    /// Its line.
-    pub line: usize,
-    /// Its keyword.
-    pub keyword: &'static str,
-    /// Start, s (NaN: not reached).
-    pub start_s: f64,
-    /// End, s (NaN: not finished).
-    pub end_s: f64,
-}
-
-/// Counters over the whole run.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Counters {
-    /// Ticks run.
-    pub ticks: u64,
-    /// Guard deviation reports (a position axis off its path).
-    pub deviations: u64,
-    /// Sensor faults (the sample was held).
-    pub sensor_faults: u64,
-}
-
-/// Whether the program has more to do.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    /// Still running.
-    Running,
-    /// Every step is done.
-    Done,
-}
-
-/// The state of an FTRACK in progress.
-#[derive(Clone, Copy, Debug)]
-struct Tracking<const M: usize> {
-    track: Track,
-    report: usize,
-    frame: Isometry3<f64>,
-    sign: f64,
-    ctl: ForceController<f64, TrackLaw, 6, M>,
-    conditioner: Conditioner<f64, M>,
-    selection: Selection<6, M>,
-    phase: PhaseMachine<f64>,
-    cmd: SVector<f64, 6>,
-    path: SVector<f64, 6>,
-    last_x: Option<SVector<f64, 6>>,
-    started_ns: u64,
-    travelled: f64,
-    recontact: bool,
-    ended: bool,
-    /// Ticks since the last phase change.
-    in_phase: u64,
-}
-
 // The FTRACK state lives inline: boxing it would allocate when an FTRACK
 // starts, inside the loop.
 #[allow(clippy::large_enum_variant)]
@@ -553,10 +217,6 @@ fn task_pose(frame: &Isometry3<f64>, x: &SVector<f64, 6>) -> Isometry3<f64> {
             Translation3::new(x[0], x[1], x[2]),
             UnitQuaternion::from_scaled_axis(Vector3::new(x[3], x[4], x[5])),
         )
-}
-
-fn axes6(v: &SVector<f64, 6>) -> Axes {
-    Axes::from([v[0], v[1], v[2], v[3], v[4], v[5]])
 }
 
 fn axes_of<const M: usize>(v: &SVector<f64, M>) -> Axes {
@@ -656,7 +316,7 @@ impl<const M: usize> Interpreter<M> {
     /// The FTRACK phase in progress, if an FTRACK is running.
     pub fn phase(&self) -> Option<Phase> {
         match &self.mode {
-            Mode::Tracking(t) => Some(t.phase.phase()),
+            Mode::Tracking(t) => Some(t.phase()),
             _ => None,
         }
     }
@@ -813,7 +473,22 @@ impl<const M: usize> Interpreter<M> {
             }
             Action::Track(track) => {
                 let report = self.tracks.iter().position(|r| r.line == step.line && r.start_s.is_nan()).unwrap_or(0);
-                let tracking = self.start_track(&track, report, s).map_err(|kind| self.error(t, kind))?;
+                if self.cfg.approach_speed > track.limits.translational {
+                    let (speed, limit) = (self.cfg.approach_speed, track.limits.translational);
+                    return Err(self.error(t, RunErrorKind::ApproachTooFast { speed, limit }));
+                }
+                let calibration = (self.bias, self.armed);
+                let tracking = Tracking::start(
+                    &track,
+                    report,
+                    s.time_ns,
+                    self.pose_cmd,
+                    &self.cell,
+                    &self.cfg,
+                    self.period,
+                    calibration,
+                )
+                .map_err(|e| self.error(t, RunErrorKind::Config(e)))?;
                 if let Some(r) = self.tracks.get_mut(report) {
                     r.start_s = t;
                 }
@@ -831,98 +506,6 @@ impl<const M: usize> Interpreter<M> {
         ((QUINTIC_PEAK * mean / self.period).ceil() as u64).max(1)
     }
 
-    fn start_track(&self, track: &Track, report: usize, s: &Snapshot<M>) -> Result<Tracking<M>, RunErrorKind> {
-        let limit = track.limits.translational;
-        if self.cfg.approach_speed > limit {
-            return Err(RunErrorKind::ApproachTooFast { speed: self.cfg.approach_speed, limit });
-        }
-        let cfg = &self.cfg;
-        let period = self.period;
-        let per_axis = |translational: f64, rotational: f64| {
-            SVector::<f64, 6>::from_fn(|i, _| if Axis::at(i).is_translational() { translational } else { rotational })
-        };
-        let config = |e: ConfigError| RunErrorKind::Config(e);
-        let selection = Selection::<6, M>::new(track.selection).map_err(config)?;
-        let conditioner_cfg = ConditionerConfig {
-            range: self.cell.sensor_range,
-            saturation: self.cell.sensor_range,
-            deadband: SVector::zeros(),
-            bias: self.bias,
-            stuck_samples: 0,
-        };
-        // Nominal stiffness per axis: the normal's contact, the torque axes'
-        // lever times force; position axes are never in contact.
-        let nominal = SVector::<f64, 6>::from_fn(|i, _| {
-            let axis = Axis::at(i);
-            if selection.is_force(i) && axis.is_translational() {
-                cfg.normal_stiffness
-            } else if selection.is_force(i) {
-                cfg.torque_stiffness
-            } else {
-                1.0
-            }
-        });
-        let k0 = SVector::<f64, 6>::repeat(cfg.loop_gain);
-        let gain = k0.component_div(&nominal);
-        let limits = OutputLimits {
-            max: per_axis(1.0, PI),
-            max_rate: per_axis(track.limits.translational, track.limits.rotational),
-            period,
-        };
-        let pi =
-            IncrementalPi::new(IncrementalPiConfig { gain, xi: SVector::repeat(cfg.xi), limits }).map_err(config)?;
-        let mut estimator = StiffnessEstimatorConfig::nominal(nominal, per_axis(1e-3, 1e-2));
-        estimator.period = period;
-        let adaptive = AdaptiveGainConfig {
-            k0,
-            gain_min: k0.component_div(&estimator.estimate_max),
-            gain_max: k0.component_div(&estimator.estimate_min),
-            initial_gain: gain,
-        };
-        let mut law = Adaptive::new(pi, estimator, adaptive).map_err(config)?;
-        if self.armed {
-            law.arm();
-        }
-        let ctl_cfg = ForceControllerConfig {
-            conditioner: conditioner_cfg,
-            selection,
-            guard: GuardConfig {
-                max_speed: per_axis(track.limits.translational, track.limits.rotational),
-                max_deviation: per_axis(0.005, 0.05),
-                max_force: per_axis(self.cell.max_force, self.cell.max_torque),
-                period,
-            },
-            contact_threshold: per_axis(cfg.contact_threshold, 0.05),
-        };
-        let ctl = ForceController::new(ctl_cfg, GainScaled::new(law)).map_err(config)?;
-        let conditioner = Conditioner::new(conditioner_cfg).map_err(config)?;
-        let mut phase_cfg = PhaseConfig::new(period, cfg.approach_speed, 0.01);
-        phase_cfg.impact_gain_scale = cfg.impact_gain_scale;
-        phase_cfg.contact_threshold = cfg.contact_threshold;
-        phase_cfg.loss_threshold = cfg.loss_threshold;
-        phase_cfg.reach_band = cfg.reach_band;
-        let phase = PhaseMachine::new(phase_cfg).map_err(config)?;
-        let frame = self.pose_cmd;
-        Ok(Tracking {
-            track: *track,
-            report,
-            frame,
-            sign: track.normal_force().signum(),
-            ctl,
-            conditioner,
-            selection,
-            phase,
-            cmd: SVector::zeros(),
-            path: SVector::zeros(),
-            last_x: None,
-            started_ns: s.time_ns,
-            travelled: 0.0,
-            recontact: false,
-            ended: false,
-            in_phase: 0,
-        })
-    }
-
     /// One tick of an FTRACK; returns the force message and the path
     /// set-point (base frame) of the tick.
     fn track_tick<R: Robot<M> + ?Sized>(
@@ -935,158 +518,49 @@ impl<const M: usize> Interpreter<M> {
         let t = s.time_ns as f64 * 1e-9;
         let period = self.period;
         let Mode::Tracking(tr) = &mut self.mode else { unreachable!("track_tick runs in an FTRACK") };
-        let n = tr.track.normal.index();
         let x = task_coordinates(&tr.frame, measured);
-        let velocity = tr.last_x.map_or(SVector::zeros(), |prev| (x - prev) / period);
-        tr.last_x = Some(x);
-        let conditioned = tr.conditioner.step(&s.channels, &SVector::zeros());
-        let routed = tr.selection.forces(&conditioned.value);
-        let force_ref = SVector::<f64, 6>::from_fn(|i, _| match tr.track.goals[i] {
-            Goal::Force(f) => f,
-            Goal::Speed(_) => 0.0,
-        });
-        // The stop condition, then the phases.
         let elapsed = (s.time_ns - tr.started_ns) as f64 * 1e-9;
-        let done = match tr.track.until {
-            Until::Signal(k) => robot.input(k),
-            Until::Time(d) => elapsed >= d - 0.5 * period,
-        };
-        let command = (tr.phase.phase() == Phase::Idle).then_some(PhaseCommand::Approach);
-        let out = tr.phase.step(&PhaseInput { force: tr.sign * routed[n], force_ref: tr.sign * force_ref[n], command });
-        let report = tr.report;
-        let mut lost = false;
-        tr.in_phase = if out.event.is_some() { 0 } else { tr.in_phase + 1 };
-        if let Some(e) = out.event {
+        let done = tr.until(elapsed, period, |k| robot.input(k));
+        let tick = tr.step(&s.channels, x, period);
+        let (out, tr) = (tick.out, *tr);
+        if let Some(e) = out.phase.event {
             log.log(s.time_ns, Event::phase(e.to.name()).into());
-            if e.to == Phase::Lost {
-                lost = true;
-            }
-            if e.to == Phase::Impact {
-                if e.from == Phase::Lost {
-                    tr.recontact = true;
-                }
-                let input = ControllerInput {
-                    raw: s.channels,
-                    gravity: SVector::zeros(),
-                    force_ref,
-                    path: tr.path,
-                    position: x,
-                    velocity,
-                };
-                tr.ctl.engage(&tr.cmd, &input);
-            }
-            if e.to == Phase::Tracking {
-                tr.recontact = false;
-            }
         }
-        let phase = out.phase;
-        let mut fault = None;
-        if out.gain_scale > 0.0 {
-            tr.ctl.law_mut().scale = out.gain_scale;
-            let input = ControllerInput {
-                raw: s.channels,
-                gravity: SVector::zeros(),
-                force_ref,
-                path: tr.path,
-                position: x,
-                velocity,
-            };
-            let o = tr.ctl.step(&input);
-            tr.cmd = o.command;
-            fault = o.fault;
-        } else {
-            // Approach and re-approach along the normal; the rest holds.
-            let step = tr.sign * out.velocity * period;
-            tr.cmd[n] += step;
-            tr.travelled += step.abs();
-            for i in 0..6 {
-                if !tr.selection.is_force(i) {
-                    tr.cmd[i] = tr.path[i];
-                }
-            }
+        if let Some(r) = self.tracks.get_mut(tr.report) {
+            tr.record(r, &tick, t, period);
         }
-        if out.path_may_advance && !tr.ended {
-            for i in 0..6 {
-                if let Goal::Speed(v) = tr.track.goals[i] {
-                    tr.path[i] += v * period;
-                }
-            }
-        }
-        // Statistics.
-        let normal = tr.sign * routed[n];
-        if let Some(r) = self.tracks.get_mut(report) {
-            r.phase_seconds[phase_index(phase)] += period;
-            if r.phase_first[phase_index(phase)].is_nan() {
-                r.phase_first[phase_index(phase)] = t;
-            }
-            if lost {
-                r.contact_losses += 1;
-            }
-            for i in 0..6 {
-                r.peak[i] = r.peak[i].max(routed[i].abs());
-            }
-            if matches!(phase, Phase::Approach | Phase::Lost) && tr.in_phase as f64 * period >= APPROACH_SETTLE {
-                r.approach_speed_max = r.approach_speed_max.max(tr.sign * velocity[n]);
-            }
-            if tr.recontact {
-                r.recontact_peak = r.recontact_peak.max(normal);
-            }
-            if phase == Phase::Tracking {
-                r.normal.push(normal);
-                for i in 0..6 {
-                    if tr.selection.is_force(i) {
-                        r.tracking[i].push(routed[i]);
-                    }
-                }
-            }
-        }
-        if conditioned.fault.is_some() {
-            self.counters.sensor_faults += 1;
-        }
-        match fault {
+        match out.fault {
             Some(Fault::Guard(GuardFault::ForceLimit { axis })) => {
                 let axis = Axis::at(axis);
                 let limit = if axis.is_translational() { self.cell.max_force } else { self.cell.max_torque };
-                let value = routed[axis.index()];
+                let value = out.force[axis.index()];
                 return Err(self.error(t, RunErrorKind::ForceLimit { axis, value, limit }));
             }
             Some(Fault::Guard(GuardFault::Deviation { .. })) => self.counters.deviations += 1,
             Some(Fault::Sensor(_)) => self.counters.sensor_faults += 1,
             _ => {}
         }
-        if tr.travelled > self.cfg.approach_limit && matches!(phase, Phase::Approach | Phase::Lost) {
-            let travelled = tr.travelled;
-            return Err(self.error(t, RunErrorKind::NoContact { travelled }));
+        if tr.travelled > self.cfg.approach_limit && matches!(tr.phase(), Phase::Approach | Phase::Lost) {
+            return Err(self.error(t, RunErrorKind::NoContact { travelled: tr.travelled }));
         }
         if elapsed > self.cfg.time_limit {
             let (limit, until) = (self.cfg.time_limit, tr.track.until);
             return Err(self.error(t, RunErrorKind::TimeLimit { limit, until }));
         }
-        self.pose_cmd = task_pose(&tr.frame, &tr.cmd);
+        self.pose_cmd = task_pose(&tr.frame, &out.command);
         let setpoint = task_pose(&tr.frame, &tr.path).translation.vector;
-        let law = tr.ctl.law().law();
-        let est = law.estimator();
-        let lambda = est.lambda().iter().copied().fold(f64::NAN, |a, b| if a.is_nan() { b } else { a.min(b) });
-        self.last_controller = ControllerSample {
-            u: axes6(&tr.cmd),
-            force_error: axes6(&(force_ref - routed)),
-            k_se: axes6(est.estimate()),
-            k_se_cov: axes6(est.covariance()),
-            k_f: axes6(law.law().gain()),
-            lambda,
-            estimator_updating: est.updating().iter().any(|&u| u),
-            guard_fault: fault.is_some(),
-            sensor_fault: conditioned.fault.is_some(),
-        };
+        self.last_controller = tr.controller_sample(&tick);
         let msg = ForceSample {
             measured: axes_of(&s.channels),
-            reference: axes6(&force_ref),
-            conditioned: axes6(&routed),
-            sensor_fault: conditioned.fault.is_some(),
+            reference: axes6(&tick.force_ref),
+            conditioned: axes6(&out.force),
+            sensor_fault: matches!(out.fault, Some(Fault::Sensor(_))),
         };
         if done && !tr.ended {
-            tr.ended = true;
-            if let Some(r) = self.tracks.get_mut(report) {
+            if let Mode::Tracking(live) = &mut self.mode {
+                live.ended = true;
+            }
+            if let Some(r) = self.tracks.get_mut(tr.report) {
                 r.end_s = t;
             }
             log.log(s.time_ns, Event::phase("until").into());

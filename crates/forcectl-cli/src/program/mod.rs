@@ -118,12 +118,15 @@ pub mod exec;
 pub mod interp;
 mod lexer;
 mod parse;
+mod report;
+mod track;
 
 pub use ast::{Axis, Command, DEG, MM, Program, Statement, ToolPose, Until};
 pub use check::{Action, CellInfo, DEFAULT_SPEED_FRACTION, Goal, Speeds, Step, Target, Task, Track, check};
 pub use error::{COMMANDS, ErrorKind, ProgramError};
-pub use interp::{
-    APPROACH_SETTLE, CellSpec, Counters, GainScaled, Interpreter, Logger, NullLogger, PHASES, Robot, RunConfig,
-    RunError, RunErrorKind, Stats, Status, StepReport, TrackLaw, TrackReport, phase_index,
-};
+pub use interp::{CellSpec, Interpreter, Logger, NullLogger, Robot, RunConfig};
 pub use parse::{MAX_CHANNEL, MAX_LOCATION, MAX_SIGNAL, MAX_TOOL, parse};
+pub use report::{
+    APPROACH_SETTLE, Counters, PHASES, RunError, RunErrorKind, Stats, Status, StepReport, TrackReport, phase_index,
+};
+pub use track::TrackLaw;
