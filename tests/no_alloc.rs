@@ -350,6 +350,76 @@ fn whole_adaptive_main_tick_allocates_nothing() {
     assert_eq!(n, 0, "the main tick allocated {n} times in {STEPS} ticks");
 }
 
+/// The whole task tick (conditioning, routing, the phases, the adaptive
+/// PIV at the phase's gain scale, eq. 1, guard) through every phase: an
+/// ideal position loop pressing on a spring surface that drops away now
+/// and then (contact lost, re-approach), a depart and a new approach.
+#[test]
+fn whole_task_tick_allocates_nothing() {
+    use forcectl::adapt::Adaptive;
+    use forcectl::controller::{
+        ControllerInput, ForceControllerConfig, TaskController, TaskControllerConfig, TaskInput,
+    };
+    use forcectl::{
+        AdaptiveGainConfig, ConditionerConfig, GuardConfig, OuterLaw, OuterLawConfig, OutputLimits, Phase,
+        PhaseCommand, PhaseConfig, Selection, StiffnessEstimatorConfig,
+    };
+    let r = SVector::<f64, 6>::repeat;
+    let limits = OutputLimits { max: r(0.05), max_rate: r(0.5), period: 0.01 };
+    let piv = OuterLaw::new(OuterLawConfig::piv(r(1e-5), r(1e-5), r(1e-3), limits)).unwrap();
+    let est = StiffnessEstimatorConfig::nominal(r(2e4), r(1e-4));
+    let gain = AdaptiveGainConfig { k0: r(0.2), gain_min: r(1e-7), gain_max: r(1e-3), initial_gain: r(1e-5) };
+    let mut law = Adaptive::new(piv, est, gain).unwrap();
+    law.arm();
+    let controller = ForceControllerConfig {
+        conditioner: ConditionerConfig {
+            range: r(200.0),
+            saturation: r(150.0),
+            deadband: r(0.0),
+            bias: r(0.0),
+            stuck_samples: 50,
+        },
+        selection: Selection::new([0, 0, 3, 0, 5, 6]).unwrap(),
+        guard: GuardConfig { max_speed: r(0.1), max_deviation: r(1.0), max_force: r(180.0), period: 0.01 },
+        contact_threshold: r(1.0),
+    };
+    let cfg =
+        TaskControllerConfig { controller, phases: PhaseConfig::new(0.01, 0.02, 0.005), normal: 2, normal_sign: 1.0 };
+    let mut task = TaskController::new(cfg, law).unwrap();
+    let (n, (phases, z)) = allocations_during(|| {
+        let (mut phases, mut z) = ([false; 7], 0.0_f64);
+        for k in 0..STEPS {
+            let j = k % 1000;
+            // The surface 2 mm below the start, 3 mm lower between ticks 400 and 600.
+            let surface = if (400..600).contains(&j) { 0.005 } else { 0.002 };
+            let f = 2e4 * (z - surface).max(0.0);
+            let raw = SVector::<f64, 6>::from_fn(|i, _| if i == 2 { f } else { 0.0 }) + input::<6>(k) * 0.01;
+            let sample = ControllerInput {
+                raw,
+                gravity: SVector::zeros(),
+                force_ref: r(5.0),
+                path: SVector::zeros(),
+                position: SVector::from_fn(|i, _| if i == 2 { z } else { 0.0 }),
+                velocity: SVector::zeros(),
+            };
+            let command = match j {
+                0 => Some(PhaseCommand::Approach),
+                800 => Some(PhaseCommand::Depart),
+                _ => None,
+            };
+            let out = task.step(&TaskInput { sample, sequence: Some(k as u32), command }, &mut ());
+            phases[out.phase.phase as usize] = true;
+            z = out.command[2];
+        }
+        (phases, z)
+    });
+    assert!(z.is_finite());
+    for p in [Phase::Approach, Phase::Impact, Phase::Tracking, Phase::Lost, Phase::Depart, Phase::Done] {
+        assert!(phases[p as usize], "the run never reached {p}");
+    }
+    assert_eq!(n, 0, "the task tick allocated {n} times in {STEPS} ticks");
+}
+
 #[test]
 fn task_phases_allocate_nothing() {
     use forcectl::{Phase, PhaseCommand, PhaseConfig, PhaseInput, PhaseMachine};

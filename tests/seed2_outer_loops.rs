@@ -13,7 +13,7 @@
 //!   within ±50 % of the paper's row (the friction-driven vibration of the
 //!   sliding probe, not the sensor's 0.1 N, sets it), no contact loss;
 //! - PD: the largest standard deviation (more than twice P's) and the most
-//!   picks, its highest force more than 20 % above P's;
+//!   picks, its highest force above P's by at most about a third;
 //! - PD with the derivative gain as printed (0.03 on de/dt): contact lost.
 //!
 //! And the reading of Table 6's units: with eq. 59 and eq. 63, P's printed
@@ -61,7 +61,9 @@ fn outer_laws_on_the_velocity_loop() {
         let m = get(l, Derivative::PerSample).metrics.unwrap();
         assert!(pd.std > 2.0 * m.std && pd.below + pd.above > m.below + m.above);
     }
-    assert!(pd.max > 1.2 * p.max, "PD peak {} vs P {}", pd.max, p.max);
+    // "peaks up to 34 % higher": above P's, by at most about a third (the
+    // paper's 34 % and a tenth of it for the scatter of one run).
+    assert!(pd.max > p.max && pd.max <= 1.34 * 1.1 * p.max, "PD peak {} vs P {}", pd.max, p.max);
     assert!(get(Law::Pd, Derivative::AsPrinted).result.contact_losses() > 0);
 }
 

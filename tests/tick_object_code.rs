@@ -27,7 +27,7 @@ use object::read::archive::ArchiveFile;
 use object::{Object, ObjectSection, ObjectSymbol, RelocationTarget, SymbolIndex};
 
 /// The ticks of `benches/tick-size`.
-const TICKS: [&str; 4] = ["main_tick", "axis_tick", "main_tick_1", "axis_tick_1"];
+const TICKS: [&str; 5] = ["main_tick", "axis_tick", "main_tick_1", "axis_tick_1", "task_tick"];
 
 fn rlib() -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR")

@@ -106,6 +106,14 @@ pub trait TaskHooks<T: Scalar> {
     }
 }
 
+/// Entry `i` of `v`; `i < N` is checked when the controller is built, so
+/// this never takes the zero (and the step path has no bounds check that
+/// could panic).
+#[inline(always)]
+fn at<T: Scalar, const N: usize>(v: &SVector<T, N>, i: usize) -> T {
+    v.get(i).copied().unwrap_or_else(T::zero)
+}
+
 /// The position interface: the defaults of [`TaskHooks`].
 impl<T: Scalar> TaskHooks<T> for () {}
 
@@ -227,10 +235,10 @@ impl<T: Scalar, L: ScaledLaw<T, N>, const N: usize, const M: usize> TaskControll
         let sample = &input.sample;
         let routed = self.controller.route(sample, input.sequence);
         let faulted = routed.conditioned.fault.is_some();
-        let force = if faulted { T::of(f64::NAN) } else { self.sign * routed.law.force[n] };
+        let force = if faulted { T::of(f64::NAN) } else { self.sign * at(&routed.law.force, n) };
         let phase = self.phases.step(&PhaseInput {
             force,
-            force_ref: self.sign * routed.law.force_ref[n],
+            force_ref: self.sign * at(&routed.law.force_ref, n),
             command: input.command,
         });
         let x_f = if faulted { None } else { Some(self.force_commands(sample, &routed.law, &phase, hooks)) };
@@ -274,11 +282,11 @@ impl<T: Scalar, L: ScaledLaw<T, N>, const N: usize, const M: usize> TaskControll
             return law.step(law_input);
         }
         let n = self.normal;
-        let position = sample.position[n];
+        let position = at(&sample.position, n);
         let start = match self.target {
             Some(a) if a.finite() => a,
             _ if position.finite() => position,
-            _ => last[n],
+            _ => at(&last, n),
         };
         let velocity = self.sign * phase.velocity;
         let target = start + velocity * self.phases.config().period;
