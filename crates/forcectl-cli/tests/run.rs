@@ -317,3 +317,69 @@ fn pacer_keeps_deadlines_without_drift_and_counts_overruns() {
     // Deadlines are k T from the start, exact after a million ticks.
     assert_eq!(p.deadline(1_000_000), ms(1000) + Duration::from_secs(10_000));
 }
+
+/// The deburring cell with a NaN on one sensor channel every `every`-th
+/// tick after the first `after` (CALIBRATE FS rightly refuses a faulted
+/// sample); the times of the ticks it spoilt.
+struct NanEvery {
+    cell: DeburrCell,
+    every: u64,
+    after: u64,
+    ticks: u64,
+    spoilt: Vec<u64>,
+}
+
+impl Robot<3> for NanEvery {
+    fn period_ns(&self) -> u64 {
+        self.cell.period_ns()
+    }
+
+    fn snapshot(&mut self) -> forcectl_sim::scenario::deburr::Snapshot<3> {
+        let mut s = self.cell.snapshot();
+        self.ticks += 1;
+        if self.ticks > self.after && self.ticks % self.every == 0 {
+            s.channels[1] = f64::NAN;
+            self.spoilt.push(s.time_ns);
+        }
+        s
+    }
+
+    fn command(&mut self, flange: &nalgebra::Isometry3<f64>) -> Result<(), forcectl_model::IkError> {
+        self.cell.command(flange)
+    }
+
+    fn input(&self, n: u8) -> bool {
+        Robot::input(&self.cell, n)
+    }
+
+    fn touching(&self) -> bool {
+        self.cell.touching()
+    }
+
+    fn joint_setpoint(&self) -> nalgebra::SVector<f64, 6> {
+        self.cell.joint_setpoint()
+    }
+}
+
+/// Each faulted sample of an FTRACK is conditioned once and counted once:
+/// the run's sensor-fault counter equals the number of spoilt samples that
+/// fell on FTRACK ticks (those whose force message carries the routed
+/// forces), in every phase of the FTRACK, and Fig. 8's task still ends.
+#[test]
+fn every_faulted_sample_is_counted_once() {
+    let arm = riko_arm().unwrap();
+    let cell = DeburrCell::new(&arm, &DeburrConfig::default()).unwrap();
+    let spec = deburr_spec(&cell, &arm);
+    let tuning = deburr_run_config(&cell, &arm, 0.01).unwrap();
+    let task = check(&parse(&fig8()).unwrap(), &spec.info()).unwrap();
+    let mut interp = Interpreter::new(&task, spec, tuning, cell.period_ns()).unwrap();
+    let mut robot = NanEvery { cell, every: 97, after: 300, ticks: 0, spoilt: Vec::new() };
+    let mut record = Record::default();
+    let outcome = run::<_, SystemClock, 3>(&mut interp, &mut robot, &mut record, None, 100_000).unwrap();
+    assert!(outcome.finished);
+    let track_ticks: std::collections::BTreeSet<u64> =
+        record.forces.iter().map(|(t, _)| (t * 1e9).round() as u64).collect();
+    let in_track = robot.spoilt.iter().filter(|t| track_ticks.contains(t)).count() as u64;
+    assert!(in_track > 10, "{in_track} spoilt samples in FTRACK ticks");
+    assert_eq!(interp.counters().sensor_faults, in_track);
+}
