@@ -6,8 +6,8 @@
 //! the fuzz targets feed it with libFuzzer's coverage-guided inputs, these
 //! tests with proptest's random bytes (shrunk to a minimal failing input on
 //! failure). A failure of either is a failure of the same claim; the claims
-//! are listed in `fuzz/src/main_tick.rs`, `fuzz/src/phase.rs` and
-//! `fuzz/src/rrl.rs`, and
+//! are listed in `fuzz/src/main_tick.rs`, `fuzz/src/task_tick.rs`,
+//! `fuzz/src/phase.rs` and `fuzz/src/rrl.rs`, and
 //! RELIABILITY.md says what was run and found.
 //!
 //! Inputs that once failed are kept in `fuzz/regressions/<target>/` and
@@ -35,6 +35,14 @@ proptest! {
     #[test]
     fn main_tick_claims_hold_for_arbitrary_inputs(data in vec(any::<u8>(), 0..MAX_INPUT)) {
         harness::main_tick::run(&data);
+    }
+
+    /// The task tick: no panic, finite outputs, the guard's speed on force
+    /// axes in every phase, the law frozen out of charge, a faulted sample
+    /// holding the command, a force stop aborting the phases, eq. 1.
+    #[test]
+    fn task_tick_claims_hold_for_arbitrary_inputs(data in vec(any::<u8>(), 0..MAX_INPUT)) {
+        harness::task_tick::run(&data);
     }
 
     /// The phase machine follows its documented transition and output
@@ -84,6 +92,7 @@ fn zero_bytes_run_every_law_scalar_and_axis_count() {
         let mut data = vec![0u8; 2048];
         data[0] = selector;
         harness::main_tick::run(&data);
+        harness::task_tick::run(&data);
         harness::phase::run(&data[..1 + usize::from(selector) * 64]);
     }
 }

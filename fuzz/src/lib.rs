@@ -12,6 +12,8 @@
 //! - [`main_tick`]: conditioning → law → adaptation → guard → timing, the
 //!   whole main tick with the main → axis exchange;
 //! - [`phase`]: the task phase machine;
+//! - [`task_tick`]: the task tick, the main tick with the phases between
+//!   routing and law;
 //! - [`rrl`]: the RRL parser and checker of `forcectl run`.
 //!
 //! [`decode`] holds the value distributions both share.
@@ -20,3 +22,4 @@ pub mod decode;
 pub mod main_tick;
 pub mod phase;
 pub mod rrl;
+pub mod task_tick;

@@ -128,35 +128,35 @@ impl Kind {
     }
 }
 
-fn vector<T: Scalar, const N: usize>(a: [f64; N]) -> SVector<T, N> {
+pub(crate) fn vector<T: Scalar, const N: usize>(a: [f64; N]) -> SVector<T, N> {
     SVector::from(a.map(T::of))
 }
 
 /// Everything decoded before the first call.
-struct Setup<T: Scalar, const N: usize> {
-    wild: bool,
-    ctl: ForceControllerConfig<T, N, N>,
+pub(crate) struct Setup<T: Scalar, const N: usize> {
+    pub(crate) wild: bool,
+    pub(crate) ctl: ForceControllerConfig<T, N, N>,
     limits: OutputLimits<T, N>,
-    pi: IncrementalPiConfig<T, N>,
-    outer: OuterLawConfig<T, N>,
-    estimator: StiffnessEstimatorConfig<T, N>,
-    gain: AdaptiveGainConfig<T, N>,
+    pub(crate) pi: IncrementalPiConfig<T, N>,
+    pub(crate) outer: OuterLawConfig<T, N>,
+    pub(crate) estimator: StiffnessEstimatorConfig<T, N>,
+    pub(crate) gain: AdaptiveGainConfig<T, N>,
     link: AxisLinkConfig,
-    env: Env<N>,
+    pub(crate) env: Env<N>,
 }
 
 /// The closed loop that makes plausible inputs: an ideal position loop (the
 /// robot is where the last command put it) pressing on a spring per axis.
 #[derive(Clone, Copy, Debug)]
-struct Env<const N: usize> {
-    stiffness: f64,
-    contact: [f64; N],
-    noise: f64,
-    force_ref: [f64; N],
-    path: [f64; N],
+pub(crate) struct Env<const N: usize> {
+    pub(crate) stiffness: f64,
+    pub(crate) contact: [f64; N],
+    pub(crate) noise: f64,
+    pub(crate) force_ref: [f64; N],
+    pub(crate) path: [f64; N],
 }
 
-fn decode<T: Scalar, const N: usize>(s: &mut Source) -> Setup<T, N> {
+pub(crate) fn decode<T: Scalar, const N: usize>(s: &mut Source) -> Setup<T, N> {
     let wild = s.rarely(64);
     let w = wild;
 
@@ -316,7 +316,7 @@ fn selection_refuses_or_accepts<const N: usize>(fsel: [i8; N]) -> Selection<N, N
 
 /// A construction that either succeeds or is refused: plausible
 /// configurations must be accepted, and every refusal formats.
-fn built<X>(r: Result<X, ConfigError>, wild: bool) -> Option<X> {
+pub(crate) fn built<X>(r: Result<X, ConfigError>, wild: bool) -> Option<X> {
     match r {
         Ok(x) => Some(x),
         Err(e) => {

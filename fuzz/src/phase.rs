@@ -48,7 +48,7 @@ pub fn run(data: &[u8]) {
     if s.byte() & 1 == 1 { run_typed::<f32>(&mut s) } else { run_typed::<f64>(&mut s) }
 }
 
-fn decode<T: Scalar>(s: &mut Source, w: bool) -> PhaseConfig<T> {
+pub(crate) fn decode<T: Scalar>(s: &mut Source, w: bool) -> PhaseConfig<T> {
     let period = s.field(w, |s| s.log_range(1e-3, 0.02));
     let contact = s.field(w, |s| if s.chance(128) { 1.0 } else { s.log_range(0.01, 10.0) });
     let loss = s.field(w, |s| if s.chance(32) { 0.0 } else { contact * s.range(0.0, 0.99) });
