@@ -23,8 +23,9 @@
 //!   (noise 0.4 N, resolution 0.5 N, coupling) the standard deviation of the
 //!   measured force on the flat is more than 5 times that with an ideal sensor.
 
-use forcectl_cli::program::cells::{DeburrRun, run_deburr};
-use forcectl_sim::scenario::deburr::{DEBURR_FORCE, DeburrConfig, FIG9_SHAPE_CHANGE, Fig9Metrics};
+use forcectl_cli::program::cells::{CellRun, run_deburr};
+use forcectl_sim::metrics::Fig9Metrics;
+use forcectl_sim::scenario::deburr::{DEBURR_FORCE, DeburrConfig, FIG9_SHAPE_CHANGE};
 use forcectl_sim::sensor::ForceSensorConfig;
 
 fn fig8() -> String {
@@ -33,7 +34,7 @@ fn fig8() -> String {
 
 /// Fig. 9's numbers of a run (times from the start of tracking; the shape
 /// change is where the tool's end is on the bump).
-fn metrics(r: &DeburrRun) -> (Fig9Metrics, (f64, f64), f64) {
+fn metrics(r: &CellRun) -> (Fig9Metrics, (f64, f64), f64) {
     let f = r.fig9().expect("the run tracked over the bump");
     (f.metrics, f.change, f.true_std)
 }

@@ -1,7 +1,7 @@
 //! Seed 1 §2.2 (eq. 10–15): the force loop designed for one joint carries
 //! over to the multi-joint arm when the gears are high.
 //!
-//! On the RIKO-like arm (`forcectl_sim::scenario::deburr::multijoint_step`):
+//! On the RIKO-like arm (`forcectl_sim::scenario::multijoint::multijoint_step`):
 //! every joint's servo tuned to the same closed-loop dynamics (ω = 80 rad/s,
 //! ζ = 0.9: the assumption before eq. 15), the split timing of §3, the
 //! tool resting on the edge; a 20 N step of the force along the tool's
@@ -22,7 +22,8 @@
 //!   (ρ = Σ K_sq,ii / K_p,i): what is left is the cubic interpolation, the
 //!   1.6 ms axis loop and the elastic gears the design model does not have.
 
-use forcectl_sim::scenario::deburr::{MultiJointConfig, multijoint_step, riko_arm};
+use forcectl_sim::scenario::deburr::riko_arm;
+use forcectl_sim::scenario::multijoint::{MultiJointConfig, multijoint_step};
 
 #[test]
 fn multi_joint_step_matches_the_single_joint_design() {

@@ -4,7 +4,7 @@
 //! program was taught, and the approach keeps to its speed.
 
 use forcectl::Phase;
-use forcectl_cli::program::cells::{POLISH_APPROACH_SPEED, PolishCellConfig, PolishRun, run_polish};
+use forcectl_cli::program::cells::{CellRun, POLISH_APPROACH_SPEED, PolishCellConfig, run_polish};
 use forcectl_cli::program::{TrackReport, phase_index};
 use forcectl_sim::env::geometry::{Material, Pad, series};
 use forcectl_sim::robot::UR3_CARTESIAN_STIFFNESS;
@@ -26,7 +26,7 @@ const SETTLE: f64 = 3.3;
 /// Mean, standard deviation and sample count of the true normal force on
 /// the stroke of `track`: from [`SETTLE`] after tracking began to the
 /// FTRACK's end.
-fn stroke_stats(run: &PolishRun, track: &TrackReport) -> (f64, f64, usize) {
+fn stroke_stats(run: &CellRun, track: &TrackReport) -> (f64, f64, usize) {
     let col = |n: &str| run.trace.column(n).unwrap().to_vec();
     let (t, f) = (col("time_s"), col("true_force_n"));
     let from = track.phase_first[phase_index(Phase::Tracking)] + SETTLE;

@@ -56,6 +56,15 @@
 //! [`Criterion`] lists the seven criteria, [`TABLE7_WEIGHTS`] the weights
 //! that reproduce the printed matrix, [`weighted_total`] the total and
 //! [`ScoringRule`] our documented 1–5 rule from a run's [`ForceMetrics`].
+//!
+//! # Deburring (Nemec & Zlajpah 1994 Fig. 9)
+//!
+//! [`fig9`]: the force band outside the edge's shape change, the peak inside
+//! it, the recovery, the wrist torques and the chattering.
+
+pub mod fig9;
+
+pub use fig9::{Fig9Metrics, Fig9Spec, fig9_metrics};
 
 /// The step that a response answers.
 #[derive(Clone, Copy, Debug, PartialEq)]

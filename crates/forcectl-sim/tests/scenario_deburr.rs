@@ -2,10 +2,10 @@
 //! tool on the flange, the split controller's timing, the contact at
 //! location 1.
 
+use forcectl_sim::env::edge::EdgeProfile;
 use forcectl_sim::env::geometry::{Environment, LinearSpring, series};
-use forcectl_sim::scenario::deburr::{
-    DEBURR_MATERIAL, DeburrCell, DeburrConfig, EdgeProfile, WRIST_COMPLIANCE, riko_arm,
-};
+use forcectl_sim::env::tool::ToolOnFlange;
+use forcectl_sim::scenario::deburr::{DEBURR_MATERIAL, DeburrCell, DeburrConfig, WRIST_COMPLIANCE, riko_arm};
 use nalgebra::{Isometry3, Matrix6, Translation3, Vector3, Vector6};
 
 #[test]
@@ -36,7 +36,7 @@ fn the_tool_refers_the_wrench_to_the_flange() {
     let mut k = Matrix6::zeros();
     k[(0, 0)] = 1000.0;
     let spring = LinearSpring { stiffness: k, rest: tool };
-    let mut env = forcectl_sim::scenario::deburr::ToolOnFlange::new(spring, tool);
+    let mut env = ToolOnFlange::new(spring, tool);
     let flange = Isometry3::translation(0.001, 0.0, 0.0);
     let w = env.wrench(&flange, &Vector6::zeros());
     // f = (-1, 0, 0) at r = (0, 0.35, 0): m = r x f = (0, 0, 0.35).

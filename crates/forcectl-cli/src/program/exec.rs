@@ -230,7 +230,7 @@ impl<R: Robot<M>, const M: usize> Robot<M> for WithSignals<R> {
         self.robot.period_ns()
     }
 
-    fn snapshot(&mut self) -> forcectl_sim::scenario::deburr::Snapshot<M> {
+    fn snapshot(&mut self) -> forcectl_sim::robot::split::Snapshot<M> {
         let s = self.robot.snapshot();
         self.now_ns = s.time_ns;
         s

@@ -6,11 +6,16 @@
 //!   commands, each by Jacobian inverse or Jacobian transpose (seed 2
 //!   Fig. 1–2, eq. 37, 39, 55, 57), at the robot's period;
 //! - [`Workcell`]: arm + motion loop + force sensor + environment, one robot
-//!   period at a time.
+//!   period at a time;
+//! - [`split::SplitArm`]: the main CPU/axis CPU split of Nemec & Zlajpah
+//!   1994 §3 around a work cell, and [`riko::RikoServo`], the RIKO-like
+//!   arm's axis servo.
 
 pub mod cell;
 pub mod inner;
 pub mod models;
+pub mod riko;
+pub mod split;
 pub mod ur3;
 
 pub use cell::Workcell;

@@ -10,6 +10,8 @@
 //!   gain just below and above the computed critical gain.
 //! - [`deburr`]: seed 1 §4's deburring cell: the RIKO-like arm under the
 //!   split timing, the wrist sensor, the irregular edge, Fig. 9's numbers.
+//! - [`multijoint`]: Nemec & Zlajpah 1994 §2.2's force loop designed for one
+//!   joint and closed on the whole arm (eq. 13–15).
 //! - [`stiffness`]: the stiffness experiments of seed 1 Fig. 5–6 on that
 //!   engine: a rise, a fall and a sweep from 0.1 to 10 times nominal.
 //! - [`task`]: the contact task of seed 2 §5.3 (approach, impact, force
@@ -25,6 +27,7 @@ pub mod critical;
 pub mod deburr;
 pub mod delay;
 pub mod faults;
+pub mod multijoint;
 pub mod seed2;
 pub mod step;
 pub mod stiffness;

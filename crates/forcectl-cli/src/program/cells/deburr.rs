@@ -3,12 +3,13 @@
 
 use forcectl_model::{Arm, IkError};
 use forcectl_sim::design::DesignError;
-use forcectl_sim::scenario::deburr::{
-    DEBURR_FORCE, DeburrCell, RikoServo, ServoDesign, Snapshot, TOOL_LENGTH, WRIST_CHANNELS,
-};
+use forcectl_sim::robot::riko::{RikoServo, ServoDesign};
+use forcectl_sim::robot::split::Snapshot;
+use forcectl_sim::scenario::deburr::{DEBURR_FORCE, DeburrCell, TOOL_LENGTH, WRIST_CHANNELS};
 use forcectl_sim::scenario::stiffness::XI;
 use nalgebra::{Isometry3, SVector, Vector3};
 
+use super::runner::{CellRun, CellRunError, RecordedCell, run_cell};
 use crate::program::interp::{CellSpec, Robot, RunConfig};
 
 impl Robot<WRIST_CHANNELS> for DeburrCell {
@@ -107,33 +108,29 @@ fn forcectl_sim_config_error() -> forcectl::ConfigError {
     forcectl::validate::Check::new("DeburrCell").error("tool", f64::NAN, forcectl::Rule::Finite)
 }
 
-/// Columns of [`DeburrRun::trace`], one row per main tick: `time_s`,
-/// `phase` ([`forcectl_sim::scenario::task::phase_code`]; -1 outside an
-/// FTRACK), `force_n` (the normal force the controller used, pressing
-/// positive), `pitch_nm` and `yaw_nm` (the wrist torques it used),
-/// `true_force_n` (the true contact force along the tool's pressing axis),
-/// `travelled_m` (the tool's end along the edge from location 1).
+/// Columns of a deburring run's trace ([`run_deburr`]), one row per main
+/// tick: `time_s`, `phase` ([`CELL_RUN_PREFIX`](super::CELL_RUN_PREFIX)), `force_n` (the normal
+/// force the controller used, pressing positive), `pitch_nm` and `yaw_nm`
+/// (the wrist torques it used), `true_force_n` (the true contact force along
+/// the tool's pressing axis), `travelled_m` (the tool's end along the edge
+/// from location 1).
 pub const DEBURR_COLUMNS: [&str; 7] =
     ["time_s", "phase", "force_n", "pitch_nm", "yaw_nm", "true_force_n", "travelled_m"];
 
-/// A program run on the deburring cell, recorded.
-#[derive(Debug)]
-pub struct DeburrRun {
-    /// One row of [`DEBURR_COLUMNS`] per main tick.
-    pub trace: forcectl_sim::trace::Trace,
-    /// How each FTRACK went.
-    pub tracks: Vec<crate::program::TrackReport>,
-    /// When each step ran.
-    pub steps: Vec<crate::program::StepReport>,
-    /// The run's end: `Ok` or the run-time error.
-    pub result: Result<(), crate::program::RunError>,
+impl RecordedCell<WRIST_CHANNELS> for DeburrCell {
+    const COLUMNS: [&'static str; 7] = DEBURR_COLUMNS;
+    const PERIOD_S: f64 = 0.01;
+
+    fn row(&self, f: &[f64; 6]) -> [f64; 5] {
+        [f[1], f[4], f[5], self.true_force().0, self.travelled()]
+    }
 }
 
-/// Fig. 9's numbers of a deburring run ([`DeburrRun::fig9`]).
+/// Fig. 9's numbers of a deburring run ([`CellRun::fig9`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fig9 {
     /// The metrics (times from the start of tracking).
-    pub metrics: forcectl_sim::scenario::deburr::Fig9Metrics,
+    pub metrics: forcectl_sim::metrics::Fig9Metrics,
     /// The shape change: when the tool's end entered and left the bump, s
     /// from the start of tracking.
     pub change: (f64, f64),
@@ -141,27 +138,17 @@ pub struct Fig9 {
     pub true_std: f64,
 }
 
-impl DeburrRun {
-    /// The tracking rows of the first FTRACK: (time from the start of
-    /// tracking, row index).
-    pub fn tracking_rows(&self) -> Vec<(f64, usize)> {
-        let col = |n: &str| self.trace.column(n).unwrap_or_default();
-        let tracking = forcectl_sim::scenario::task::phase_code(forcectl::Phase::Tracking);
-        let rows: Vec<usize> = (0..col("time_s").len()).filter(|&k| col("phase")[k] == tracking).collect();
-        let t0 = rows.first().map_or(0.0, |&k| col("time_s")[k]);
-        rows.into_iter().map(|k| (col("time_s")[k] - t0, k)).collect()
-    }
-
-    /// Fig. 9's numbers ([`fig9_metrics`](forcectl_sim::scenario::deburr::fig9_metrics)):
+impl CellRun {
+    /// Fig. 9's numbers ([`fig9_metrics`](forcectl_sim::metrics::fig9_metrics)):
     /// the shape change is where the tool's end is on Fig. 9's bump (from
     /// [`FIG9_SHAPE_CHANGE`](forcectl_sim::scenario::deburr::FIG9_SHAPE_CHANGE)`.0`
     /// times 10 mm/s along the edge, for the bump's length), judged with a
     /// margin of 0.5 s on both sides, a recovery band of ±3 N, from 1 s of
-    /// tracking on. `None` if the run never tracked or never crossed the bump.
+    /// tracking on. `None` if the run never tracked or never crossed the bump
+    /// (or is not a deburring run: its trace has no [`DEBURR_COLUMNS`]).
     pub fn fig9(&self) -> Option<Fig9> {
-        use forcectl_sim::scenario::deburr::{
-            DEBURR_SPEED, FIG9_BUMP_LENGTH, FIG9_SHAPE_CHANGE, Fig9Spec, fig9_metrics,
-        };
+        use forcectl_sim::metrics::{Fig9Spec, fig9_metrics};
+        use forcectl_sim::scenario::deburr::{DEBURR_SPEED, FIG9_BUMP_LENGTH, FIG9_SHAPE_CHANGE};
         let rows = self.tracking_rows();
         let col = |n: &str| -> Vec<f64> {
             let c = self.trace.column(n).unwrap_or_default();
@@ -183,69 +170,13 @@ impl DeburrRun {
     }
 }
 
-/// Why [`run_deburr`] could not start.
-#[derive(Debug, thiserror::Error)]
-pub enum DeburrRunError {
-    /// The program is malformed.
-    #[error("{0}")]
-    Program(#[from] crate::program::ProgramError),
-    /// The cell could not be built.
-    #[error("{0}")]
-    Cell(#[from] forcectl_sim::scenario::deburr::CellError),
-    /// The design of the loop failed.
-    #[error("{0}")]
-    Design(#[from] DesignError),
-    /// The interpreter refused its configuration.
-    #[error("{0}")]
-    Config(#[from] forcectl::ConfigError),
-}
-
-/// The last force sample logged.
-#[derive(Default)]
-pub(super) struct LastForce(pub(super) [f64; 6]);
-
-impl crate::program::Logger for LastForce {
-    fn log(&mut self, _: u64, msg: forcectl_log::LogMessage) {
-        if let forcectl_log::LogMessage::Force(f) = msg
-            && f.conditioned.len() == 6
-        {
-            self.0 = std::array::from_fn(|i| f.conditioned[i]);
-        }
-    }
-}
-
 /// Runs `source` on the deburring cell built from `cfg` with the cell's
 /// tuning ([`deburr_run_config`], approach at 10 mm/s) and records it (for
 /// the claims and tests of seed 1 §4; `forcectl run` logs to MCAP instead).
-pub fn run_deburr(
-    source: &str,
-    cfg: &forcectl_sim::scenario::deburr::DeburrConfig,
-) -> Result<DeburrRun, DeburrRunError> {
-    use crate::program::exec::step;
+pub fn run_deburr(source: &str, cfg: &forcectl_sim::scenario::deburr::DeburrConfig) -> Result<CellRun, CellRunError> {
     let arm = forcectl_sim::scenario::deburr::riko_arm().map_err(forcectl_sim::scenario::deburr::CellError::from)?;
     let mut cell = DeburrCell::new(&arm, cfg)?;
     let spec = deburr_spec(&cell, &arm);
     let tuning = deburr_run_config(&cell, &arm, 0.01)?;
-    let task = crate::program::check(&crate::program::parse(source)?, &spec.info())?;
-    let mut interp = crate::program::Interpreter::new(&task, spec, tuning, cell.period_ns())?;
-    let mut trace = forcectl_sim::trace::Trace::new(&DEBURR_COLUMNS);
-    let mut log = LastForce::default();
-    let limit = (task.tracks().count() as f64 * tuning.time_limit + 600.0) / 0.01;
-    let mut ticks = 0.0;
-    let result = loop {
-        let t = cell.robot.main_time_ns() as f64 * 1e-9;
-        let status = step(&mut interp, &mut cell, &mut log);
-        let phase = interp.phase().map_or(-1.0, forcectl_sim::scenario::task::phase_code);
-        let f = log.0;
-        let (true_f, _) = cell.true_force();
-        trace.push(&[t, phase, f[1], f[4], f[5], true_f, cell.travelled()]);
-        ticks += 1.0;
-        match status {
-            Err(e) => break Err(e),
-            Ok(crate::program::Status::Done) => break Ok(()),
-            Ok(crate::program::Status::Running) if ticks > limit => break Ok(()),
-            Ok(crate::program::Status::Running) => {}
-        }
-    };
-    Ok(DeburrRun { trace, tracks: interp.tracks().to_vec(), steps: interp.steps().to_vec(), result })
+    run_cell(source, &mut cell, spec, tuning)
 }

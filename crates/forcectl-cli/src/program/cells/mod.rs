@@ -17,6 +17,8 @@
 
 mod deburr;
 mod polish;
+mod runner;
 
 pub use deburr::*;
 pub use polish::*;
+pub use runner::{CELL_RUN_PREFIX, CellRun, CellRunError, RecordedCell, run_cell};

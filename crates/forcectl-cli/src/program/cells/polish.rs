@@ -4,13 +4,14 @@
 use forcectl::DEFAULT_CONTACT_THRESHOLD;
 use forcectl_model::{Arm, IkError, pose_error};
 use forcectl_sim::env::geometry::{SurfaceContact, series};
+use forcectl_sim::robot::split::Snapshot;
 use forcectl_sim::robot::{Command, Workcell, ur3};
-use forcectl_sim::scenario::deburr::Snapshot;
 use forcectl_sim::scenario::seed2::outer::Law;
 use forcectl_sim::scenario::seed2::polishing::PolishProtocol;
 use forcectl_sim::scenario::seed2::{FORCE_STOP, Loop, PERIOD, RADIUS, Seed2Error, Surface, Ur3, sensor_config};
 use nalgebra::{Isometry3, SVector, Vector3};
 
+use super::runner::{CellRun, CellRunError, RecordedCell, run_cell};
 use crate::program::interp::{CellSpec, Robot, RunConfig};
 
 /// Channels of the HEX-EB165: `F_x F_y F_z T_x T_y T_z` in the TCP frame.
@@ -262,68 +263,29 @@ pub fn polish_run_config(cell: &PolishCell, approach_speed: f64) -> RunConfig {
     }
 }
 
-/// Columns of [`PolishRun::trace`], one row per main tick: `time_s`,
-/// `phase` ([`forcectl_sim::scenario::task::phase_code`]; -1 outside an
-/// FTRACK), `force_n` (the normal force the controller used, pressing
-/// positive), `true_force_n` ([`PolishCell::true_force`]), `x_m`, `y_m`,
-/// `z_m` (the TCP, base frame).
+/// Columns of a polishing run's trace ([`run_polish`]), one row per main
+/// tick: `time_s`, `phase` ([`CELL_RUN_PREFIX`](super::CELL_RUN_PREFIX)), `force_n` (the normal
+/// force the controller used, pressing positive), `true_force_n`
+/// ([`PolishCell::true_force`]), `x_m`, `y_m`, `z_m` (the TCP, base frame).
 pub const POLISH_COLUMNS: [&str; 7] = ["time_s", "phase", "force_n", "true_force_n", "x_m", "y_m", "z_m"];
 
-/// A program run on the polishing cell, recorded.
-#[derive(Debug)]
-pub struct PolishRun {
-    /// One row of [`POLISH_COLUMNS`] per main tick.
-    pub trace: forcectl_sim::trace::Trace,
-    /// How each FTRACK went.
-    pub tracks: Vec<crate::program::TrackReport>,
-    /// When each step ran.
-    pub steps: Vec<crate::program::StepReport>,
-    /// The run's end: `Ok` or the run-time error.
-    pub result: Result<(), crate::program::RunError>,
-}
+impl RecordedCell<POLISH_CHANNELS> for PolishCell {
+    const COLUMNS: [&'static str; 7] = POLISH_COLUMNS;
+    const PERIOD_S: f64 = PERIOD;
 
-/// Why [`run_polish`] could not start.
-#[derive(Debug, thiserror::Error)]
-pub enum PolishRunError {
-    /// The program is malformed.
-    #[error("{0}")]
-    Program(#[from] crate::program::ProgramError),
-    /// The cell could not be built.
-    #[error("{0}")]
-    Cell(#[from] Seed2Error),
-    /// The interpreter refused its configuration.
-    #[error("{0}")]
-    Config(#[from] forcectl::ConfigError),
+    fn row(&self, f: &[f64; 6]) -> [f64; 5] {
+        let p = self.tcp_pose().translation.vector;
+        [f[2], self.true_force(), p.x, p.y, p.z]
+    }
 }
 
 /// Runs `source` on the polishing cell of `cfg` with the cell's tuning
 /// ([`polish_run_config`], approach at `approach_speed` m/s) and records it
 /// (for the tests; `forcectl run` logs to MCAP instead).
-pub fn run_polish(source: &str, cfg: &PolishCellConfig, approach_speed: f64) -> Result<PolishRun, PolishRunError> {
-    use crate::program::exec::step;
+pub fn run_polish(source: &str, cfg: &PolishCellConfig, approach_speed: f64) -> Result<CellRun, CellRunError> {
     let ur3 = Ur3::load()?;
     let mut cell = PolishCell::new(&ur3, cfg)?;
     let spec = polish_spec(&cell, &ur3.arm);
     let tuning = polish_run_config(&cell, approach_speed);
-    let task = crate::program::check(&crate::program::parse(source)?, &spec.info())?;
-    let mut interp = crate::program::Interpreter::new(&task, spec, tuning, cell.period_ns())?;
-    let mut trace = forcectl_sim::trace::Trace::new(&POLISH_COLUMNS);
-    let mut log = super::deburr::LastForce::default();
-    let limit = (task.tracks().count() as f64 * tuning.time_limit + 600.0) / PERIOD;
-    let mut ticks = 0.0;
-    let result = loop {
-        let status = step(&mut interp, &mut cell, &mut log);
-        let t = cell.time_ns as f64 * 1e-9;
-        let phase = interp.phase().map_or(-1.0, forcectl_sim::scenario::task::phase_code);
-        let p = cell.tcp_pose().translation.vector;
-        trace.push(&[t, phase, log.0[2], cell.true_force(), p.x, p.y, p.z]);
-        ticks += 1.0;
-        match status {
-            Err(e) => break Err(e),
-            Ok(crate::program::Status::Done) => break Ok(()),
-            Ok(crate::program::Status::Running) if ticks > limit => break Ok(()),
-            Ok(crate::program::Status::Running) => {}
-        }
-    };
-    Ok(PolishRun { trace, tracks: interp.tracks().to_vec(), steps: interp.steps().to_vec(), result })
+    run_cell(source, &mut cell, spec, tuning)
 }
