@@ -2,6 +2,7 @@
 
 use nalgebra::SVector;
 
+use super::section::{Numerator, Section};
 use crate::Scalar;
 use crate::error::{ConfigError, Rule};
 use crate::validate::Check;
@@ -39,10 +40,21 @@ pub struct LowPassConfig<T> {
 /// ```
 #[derive(Clone, Copy, Debug)]
 pub struct LowPass<T: Scalar, const N: usize> {
+    section: Section<T, Sum<T>, N>,
+}
+
+/// The low-pass numerator `K (u(k) + u(k-1))`, as `p y(k-1) + K u(k) + K
+/// u(k-1)`.
+#[derive(Clone, Copy, Debug)]
+struct Sum<T> {
     k: T,
-    p: T,
-    u_prev: SVector<T, N>,
-    y: SVector<T, N>,
+}
+
+impl<T: Scalar> Numerator<T> for Sum<T> {
+    #[inline]
+    fn output(&self, pole_term: T, u: T, u_prev: T) -> T {
+        pole_term + self.k * u + self.k * u_prev
+    }
 }
 
 impl<T: Scalar, const N: usize> LowPass<T, N> {
@@ -55,7 +67,7 @@ impl<T: Scalar, const N: usize> LowPass<T, N> {
             return Err(CHECK.error("pole", pole.to_f64(), Rule::Below((two / period).to_f64())));
         }
         let at = pole * period;
-        Ok(Self { k: at / (two + at), p: (two - at) / (two + at), u_prev: SVector::zeros(), y: SVector::zeros() })
+        Ok(Self { section: Section::new(Sum { k: at / (two + at) }, (two - at) / (two + at)) })
     }
 
     /// Filters one sample per channel and returns the output. A non-finite
@@ -63,31 +75,22 @@ impl<T: Scalar, const N: usize> LowPass<T, N> {
     /// channel untouched: the previous output is returned.
     #[inline]
     pub fn step(&mut self, u: &SVector<T, N>) -> SVector<T, N> {
-        for i in 0..N {
-            let ui = u[i];
-            let yi = self.p * self.y[i] + self.k * ui + self.k * self.u_prev[i];
-            if yi.finite() {
-                self.y[i] = yi;
-                self.u_prev[i] = ui;
-            }
-        }
-        self.y
+        self.section.step(u)
     }
 
     /// The last output.
     #[inline]
     pub fn output(&self) -> &SVector<T, N> {
-        &self.y
+        self.section.output()
     }
 
     /// Puts the filter in steady state at `value` (input and output equal).
     pub fn reset(&mut self, value: &SVector<T, N>) {
-        self.u_prev = *value;
-        self.y = *value;
+        self.section.reset(value, value);
     }
 
     /// The discrete coefficients `(K, p)` of `K (1 + z^-1) / (1 - p z^-1)`.
     pub fn coefficients(&self) -> (T, T) {
-        (self.k, self.p)
+        (self.section.numerator().k, self.section.pole())
     }
 }

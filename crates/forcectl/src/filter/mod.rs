@@ -9,9 +9,11 @@
 //! sample of delay is added, and the frequency axis is warped as
 //! `ω_c = (2/T) tan(ω T / 2)`, which is below 1 % for `ω T < 0.35`. Both
 //! filters ignore a non-finite input sample (the output is held), so one NaN
-//! never poisons their state.
+//! never poisons their state. Both are one first-order section
+//! `y(k) = p y(k-1) + n(u(k), u(k-1))` with their own numerator `n`.
 
 mod lowpass;
+mod section;
 mod svf;
 
 pub use lowpass::{LowPass, LowPassConfig};

@@ -2,6 +2,7 @@
 
 use nalgebra::SVector;
 
+use super::section::{Numerator, Section};
 use crate::Scalar;
 use crate::error::{ConfigError, Rule};
 use crate::validate::Check;
@@ -46,10 +47,20 @@ pub struct StateVariableFilterConfig<T> {
 /// ```
 #[derive(Clone, Copy, Debug)]
 pub struct StateVariableFilter<T: Scalar, const N: usize> {
+    section: Section<T, Difference<T>, N>,
+}
+
+/// The derivative numerator `g (u(k) - u(k-1))`.
+#[derive(Clone, Copy, Debug)]
+struct Difference<T> {
     g: T,
-    p: T,
-    u_prev: SVector<T, N>,
-    y: SVector<T, N>,
+}
+
+impl<T: Scalar> Numerator<T> for Difference<T> {
+    #[inline]
+    fn output(&self, pole_term: T, u: T, u_prev: T) -> T {
+        pole_term + self.g * (u - u_prev)
+    }
 }
 
 impl<T: Scalar, const N: usize> StateVariableFilter<T, N> {
@@ -67,12 +78,8 @@ impl<T: Scalar, const N: usize> StateVariableFilter<T, N> {
         if b.to_f64() > top {
             return Err(CHECK.error("time_constant", b.to_f64(), Rule::AtMost(top)));
         }
-        Ok(Self {
-            g: two / (period + two * b),
-            p: (two * b - period) / (two * b + period),
-            u_prev: SVector::zeros(),
-            y: SVector::zeros(),
-        })
+        let g = two / (period + two * b);
+        Ok(Self { section: Section::new(Difference { g }, (two * b - period) / (two * b + period)) })
     }
 
     /// Filters one sample per channel and returns the filtered derivative. A
@@ -80,32 +87,23 @@ impl<T: Scalar, const N: usize> StateVariableFilter<T, N> {
     /// channel untouched.
     #[inline]
     pub fn step(&mut self, u: &SVector<T, N>) -> SVector<T, N> {
-        for i in 0..N {
-            let ui = u[i];
-            let yi = self.p * self.y[i] + self.g * (ui - self.u_prev[i]);
-            if yi.finite() {
-                self.y[i] = yi;
-                self.u_prev[i] = ui;
-            }
-        }
-        self.y
+        self.section.step(u)
     }
 
     /// The last filtered derivative.
     #[inline]
     pub fn output(&self) -> &SVector<T, N> {
-        &self.y
+        self.section.output()
     }
 
     /// Puts the filter at rest on a constant input `value` (derivative zero),
     /// so that the next sample's derivative is taken from `value`.
     pub fn reset(&mut self, value: &SVector<T, N>) {
-        self.u_prev = *value;
-        self.y = SVector::zeros();
+        self.section.reset(value, &SVector::zeros());
     }
 
     /// The discrete coefficients `(g, p)` of `g (1 - z^-1) / (1 - p z^-1)`.
     pub fn coefficients(&self) -> (T, T) {
-        (self.g, self.p)
+        (self.section.numerator().g, self.section.pole())
     }
 }
