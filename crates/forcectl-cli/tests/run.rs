@@ -334,7 +334,7 @@ impl Robot<3> for NanEvery {
         self.cell.period_ns()
     }
 
-    fn snapshot(&mut self) -> forcectl_sim::scenario::deburr::Snapshot<3> {
+    fn snapshot(&mut self) -> forcectl_sim::robot::split::Snapshot<3> {
         let mut s = self.cell.snapshot();
         self.ticks += 1;
         if self.ticks > self.after && self.ticks % self.every == 0 {

@@ -22,7 +22,7 @@
 use forcectl::{BiasCalibration, BiasCalibrationConfig, CalibrationStatus, ConfigError, Fault, GuardFault, Phase};
 use forcectl_log::{Axes, ControllerSample, Event, ForceSample, LogMessage, PoseSample, Quaternion, Vector3 as LogVec};
 use forcectl_model::IkError;
-use forcectl_sim::scenario::deburr::Snapshot;
+use forcectl_sim::robot::split::Snapshot;
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
 
 use super::ast::{Axis, ToolPose};

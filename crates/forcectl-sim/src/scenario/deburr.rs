@@ -68,8 +68,6 @@ use crate::sensor::{ForceSensor, ForceSensorConfig};
 
 /// The multi-joint experiment, where it was first defined.
 pub use super::multijoint::{MultiJointConfig, multijoint_step};
-/// The split controller's main-tick snapshot, where it was first defined.
-pub use crate::robot::split::Snapshot;
 
 const CHECK: Check = Check::new("DeburrCell");
 
