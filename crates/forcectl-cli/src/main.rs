@@ -74,6 +74,27 @@ pub(crate) enum FeedForwardArg {
     None,
 }
 
+/// How the MCAP log of `forcectl run` encodes its messages.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum LogFormatArg {
+    /// JSON messages with forcectl's JSON Schemas (units in every field's description): one
+    /// message per sample; Foxglove and the mcap readers decode it.
+    Json,
+    /// A ROS 2 bag in MCAP: geometry_msgs/WrenchStamped, sensor_msgs/JointState,
+    /// geometry_msgs/PoseStamped and forcectl_msgs for the controller and events, CDR with
+    /// ros2msg schemas; rosbag2, rosbags and Foxglove decode it.
+    Ros2,
+}
+
+impl From<LogFormatArg> for forcectl_log::LogFormat {
+    fn from(f: LogFormatArg) -> Self {
+        match f {
+            LogFormatArg::Json => forcectl_log::LogFormat::Json,
+            LogFormatArg::Ros2 => forcectl_log::LogFormat::Ros2,
+        }
+    }
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Root-locus design of the force loop: critical gain and the gain for a damping ratio.
@@ -165,7 +186,11 @@ simulated cell; there are two:
            taught plate at the stroke's start, home 50 mm above it; no inputs; approach at 3 mm/s
            (faster, the pad rebounds the tool at contact).
 
-The MCAP log (--mcap) has the channels /force, /pose, /joints, /controller and /events; the loop
+The MCAP log (--mcap) has the channels /force, /pose, /joints, /controller and /events; with
+--log-format ros2 it is a ROS 2 bag instead (/force/measured and /force/reference as
+geometry_msgs/WrenchStamped in tool0, /joint_states as sensor_msgs/JointState, /tcp_pose as
+geometry_msgs/PoseStamped in base_link, ...), for rosbag2, rosbags and ROS 2 viewers. json stays
+the default: one message per sample, units in its schema, readable by any JSON tool. The loop
 never waits for it (a full queue drops and counts messages). A run that fails after the log was
 created still finishes the log, with a fault event, and exits with status 1.";
 
@@ -192,6 +217,10 @@ pub(crate) struct RunArgs {
     /// Write the run as an MCAP log; its folder must exist.
     #[arg(long, value_name = "FILE.mcap")]
     pub(crate) mcap: Option<PathBuf>,
+    /// Encoding of the --mcap log: json (forcectl's schemas, one message per sample) or ros2
+    /// (a ROS 2 bag: standard messages, CDR).
+    #[arg(long, value_enum, default_value = "json", value_name = "FORMAT")]
+    pub(crate) log_format: LogFormatArg,
     /// Keep the main period against the wall clock (sleep to each deadline; overruns reported).
     #[arg(long)]
     pub(crate) realtime: bool,

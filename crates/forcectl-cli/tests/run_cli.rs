@@ -163,6 +163,36 @@ fn the_log_reads_back_with_the_counts_of_the_summary() {
     }
 }
 
+/// `--log-format ros2` writes the same run as a ROS 2 bag: it reads back
+/// into exactly the samples of the json log of the same run, and its header
+/// and channels are what ROS 2 readers look for.
+#[test]
+fn the_ros2_log_holds_the_samples_of_the_json_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("deburr-json.mcap");
+    let ros2 = dir.path().join("deburr-ros2.mcap");
+    let o = forcectl(&["run", &fig8(), "--mcap", json.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = forcectl(&["run", &fig8(), "--mcap", ros2.to_str().unwrap(), "--log-format", "ros2"]);
+    let stdout = text(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
+    let (from_ros2, _) = read_back(&stdout, &ros2, &["approach", "impact", "tracking", "program done"]);
+    let from_json = LogReader::open(&json).unwrap();
+    assert_eq!(from_ros2.force(), from_json.force());
+    assert_eq!(from_ros2.pose(), from_json.pose());
+    assert_eq!(from_ros2.joints(), from_json.joints());
+    assert_eq!(from_ros2.controller(), from_json.controller());
+    assert_eq!(from_ros2.events(), from_json.events());
+    let bytes = std::fs::read(&ros2).unwrap();
+    assert_eq!(&bytes[..8], b"\x89MCAP0\r\n");
+    // Header record: opcode 1, length, then the profile string "ros2".
+    assert_eq!(&bytes[17..25], b"\x04\0\0\0ros2");
+    let o = forcectl(&["run", &fig8(), "--mcap", ros2.to_str().unwrap(), "--log-format", "yaml"]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(err.contains("json") && err.contains("ros2"), "the formats are listed: {err}");
+}
+
 /// Seed 2's polishing program on the UR3: the summary's statistics, and the
 /// log with one message per tick on every signal channel, read back.
 #[test]

@@ -106,6 +106,34 @@ pub enum LogError {
         #[source]
         source: serde_json::Error,
     },
+    /// A message on one of our channels of a `ros2` log does not decode as
+    /// the CDR of its type, or the messages of a sample do not fit together.
+    #[error("log file {}: message {sequence} on {topic} does not decode: {what}", path.display())]
+    DecodeCdr {
+        /// The log file.
+        path: PathBuf,
+        /// The topic.
+        topic: &'static str,
+        /// The message's sequence number on its topic.
+        sequence: u32,
+        /// What is wrong with it.
+        what: &'static str,
+    },
+    /// A sample's time does not fit a ROS 2 time stamp (`int32` seconds: at
+    /// most 2^31 - 1 s, early 2038 as Unix time).
+    #[error(
+        "log file {}: a {topic} sample at {time_ns} ns is past the largest ROS 2 time stamp (2^31 - 1 s); \
+         write such times in the json format, or count them from the start of the run",
+        path.display()
+    )]
+    Stamp {
+        /// The log file.
+        path: PathBuf,
+        /// The channel of the sample.
+        topic: &'static str,
+        /// The sample's time, ns.
+        time_ns: u64,
+    },
     /// The logging thread of a [`LogSink`](crate::LogSink) could not be started.
     #[error("cannot start the logging thread for {}: {source}", path.display())]
     Spawn {

@@ -17,6 +17,14 @@
 //! (or real) time. See [`schema`] for the encoding details (JSON, `null` for
 //! non-finite numbers).
 //!
+//! That is the default [`LogFormat::Json`]. With [`LogFormat::Ros2`]
+//! ([`WriterOptions::format`]) the same samples are written as a ROS 2 bag
+//! in MCAP instead: standard messages (`geometry_msgs/msg/WrenchStamped`,
+//! `sensor_msgs/msg/JointState`, `geometry_msgs/msg/PoseStamped`, …) and
+//! forcectl's own for the controller and the events, CDR-encoded with
+//! `ros2msg` schemas, which rosbag2, `rosbags` and Foxglove decode; see
+//! [`ros2`]. [`LogReader`] reads both.
+//!
 //! - [`LogWriter`] writes a file in small uncompressed chunks; a writer that
 //!   is killed leaves a file readable up to its last complete chunk.
 //!   [`LogWriter::finish`] must be called and its `Result` checked.
@@ -49,15 +57,17 @@
 
 mod error;
 pub mod reader;
+pub mod ros2;
 pub mod schema;
 pub mod sink;
 pub mod writer;
 
 pub use error::LogError;
 pub use reader::{LogReader, Messages};
+pub use ros2::Ros2Topic;
 pub use schema::{
     Axes, Channel, ChannelCounts, ControllerSample, Event, EventKind, ForceSample, JointSample, LogMessage, MAX_AXES,
     PoseSample, Quaternion, Stamped, Vector3,
 };
 pub use sink::{Dropped, LogSink, SinkReport};
-pub use writer::{LogWriter, WriterOptions};
+pub use writer::{LogFormat, LogWriter, WriterOptions};

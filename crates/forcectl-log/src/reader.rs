@@ -12,6 +12,7 @@ use mcap::McapError;
 use serde::de::DeserializeOwned;
 
 use crate::LogError;
+use crate::ros2::{self, Assembler, Ros2Topic};
 use crate::schema::{
     Channel, ChannelCounts, ControllerSample, Event, ForceSample, JointSample, LogMessage, MESSAGE_ENCODING,
     PoseSample, SCHEMA_ENCODING, Stamped,
@@ -153,6 +154,8 @@ pub struct Messages<R> {
     foreign: u64,
     truncated: bool,
     done: bool,
+    /// The samples of a `ros2` log being collected from their messages.
+    ros2: Assembler,
 }
 
 impl<R: Read> Messages<R> {
@@ -165,6 +168,7 @@ impl<R: Read> Messages<R> {
             foreign: 0,
             truncated: false,
             done: false,
+            ros2: Assembler::default(),
         }
     }
 
@@ -196,7 +200,21 @@ impl<R: Read> Iterator for Messages<R> {
 
     fn next(&mut self) -> Option<Self::Item> {
         while !self.done {
-            let message = match self.inner.next()? {
+            let Some(next) = self.inner.next() else {
+                // A complete file ends with complete samples; a truncated one
+                // (below) may end inside one, which is dropped.
+                if self.ros2.is_pending() {
+                    let err = LogError::DecodeCdr {
+                        path: self.path.clone(),
+                        topic: "(end of file)",
+                        sequence: 0,
+                        what: "the file ends inside a sample",
+                    };
+                    return self.fail(err);
+                }
+                return None;
+            };
+            let message = match next {
                 Ok(message) => message,
                 // The file stops inside a record, a chunk, the summary, or
                 // before its end magic: what was read stands.
@@ -211,6 +229,30 @@ impl<R: Read> Iterator for Messages<R> {
                 }
             };
             self.read += 1;
+            if message.channel.message_encoding == ros2::MESSAGE_ENCODING {
+                let Some(topic) = Ros2Topic::from_topic(&message.channel.topic) else {
+                    self.foreign += 1;
+                    continue;
+                };
+                if let Err(err) = check_ros2_channel(&self.path, topic, &message.channel) {
+                    return self.fail(err);
+                }
+                match self.ros2.feed(topic, message.log_time, message.publish_time, message.sequence, &message.data) {
+                    Ok(None) => continue,
+                    Ok(Some((log_time_ns, publish_time_ns, sequence, msg))) => {
+                        return Some(Ok(Stamped { log_time_ns, publish_time_ns, sequence, msg }));
+                    }
+                    Err(what) => {
+                        let err = LogError::DecodeCdr {
+                            path: self.path.clone(),
+                            topic: topic.topic(),
+                            sequence: message.sequence,
+                            what,
+                        };
+                        return self.fail(err);
+                    }
+                }
+            }
             let Some(channel) = Channel::from_topic(&message.channel.topic) else {
                 self.foreign += 1;
                 continue;
@@ -288,6 +330,28 @@ fn check_channel(path: &Path, channel: Channel, declared: &mcap::Channel<'_>) ->
     }
     if schema.name != channel.schema_name() {
         return Err(mismatch("schema name", &schema.name, channel.schema_name()));
+    }
+    Ok(())
+}
+
+/// Checks that a channel with one of our `ros2` topics is declared the way
+/// this crate writes it.
+fn check_ros2_channel(path: &Path, topic: Ros2Topic, declared: &mcap::Channel<'_>) -> Result<(), LogError> {
+    let mismatch = |what, found: &str, expected| LogError::Channel {
+        path: path.to_path_buf(),
+        topic: declared.topic.clone(),
+        what,
+        found: found.to_owned(),
+        expected,
+    };
+    let Some(schema) = declared.schema.as_deref() else {
+        return Err(mismatch("schema", "none", topic.schema_name()));
+    };
+    if schema.encoding != ros2::SCHEMA_ENCODING {
+        return Err(mismatch("schema encoding", &schema.encoding, ros2::SCHEMA_ENCODING));
+    }
+    if schema.name != topic.schema_name() {
+        return Err(mismatch("schema name", &schema.name, topic.schema_name()));
     }
     Ok(())
 }

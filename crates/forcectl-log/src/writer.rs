@@ -30,9 +30,9 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use mcap::write::NoSeek;
-use serde::Serialize;
 
 use crate::LogError;
+use crate::ros2::{self, Ros2Topic, SampleRef};
 use crate::schema::{
     Channel, ChannelCounts, ControllerSample, Event, EventKind, ForceSample, JointSample, LogMessage, MESSAGE_ENCODING,
     PoseSample, SCHEMA_ENCODING,
@@ -42,14 +42,56 @@ use crate::schema::{
 /// length (8), channel id (2), sequence (4), log time (8), publish time (8).
 const MESSAGE_RECORD_OVERHEAD: u64 = 31;
 
+/// How a log encodes its messages.
+///
+/// The default is [`LogFormat::Json`]: one message per sample whose schema
+/// states every field's unit, any number of axes as it is, readable by any
+/// JSON tool, Foxglove and the `mcap` readers, and the format every log so
+/// far has. [`LogFormat::Ros2`] is for ROS 2 pipelines (rosbag2, `rosbags`,
+/// viewers that decode only ROS 2 messages); it spreads a sample over
+/// several standard messages. [`LogReader`](crate::LogReader) reads both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum LogFormat {
+    /// JSON messages with `forcectl.*` JSON Schemas ([`crate::schema`]).
+    #[default]
+    Json,
+    /// CDR-encoded ROS 2 messages with `ros2msg` schemas, profile `ros2`:
+    /// a ROS 2 bag in MCAP ([`crate::ros2`]).
+    Ros2,
+}
+
+impl LogFormat {
+    /// `json` or `ros2`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            LogFormat::Json => "json",
+            LogFormat::Ros2 => "ros2",
+        }
+    }
+
+    /// The format named `json` or `ros2`.
+    pub fn from_name(name: &str) -> Option<LogFormat> {
+        [LogFormat::Json, LogFormat::Ros2].into_iter().find(|f| f.name() == name)
+    }
+}
+
+impl std::fmt::Display for LogFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Options of a [`LogWriter`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct WriterOptions {
     /// A chunk is closed and written once its messages (payload plus record
     /// header) reach this many bytes. Smaller chunks lose less on a crash and
     /// cost a few more bytes and writes; 0 or 1 puts every message in a
-    /// chunk of its own. Default [`WriterOptions::DEFAULT_CHUNK_BYTES`].
+    /// chunk of its own (in the `ros2` format: every sample, whose messages
+    /// always share a chunk). Default [`WriterOptions::DEFAULT_CHUNK_BYTES`].
     pub chunk_bytes: u64,
+    /// The encoding of the messages. Default [`LogFormat::Json`].
+    pub format: LogFormat,
 }
 
 impl WriterOptions {
@@ -60,7 +102,7 @@ impl WriterOptions {
 
 impl Default for WriterOptions {
     fn default() -> Self {
-        WriterOptions { chunk_bytes: WriterOptions::DEFAULT_CHUNK_BYTES }
+        WriterOptions { chunk_bytes: WriterOptions::DEFAULT_CHUNK_BYTES, format: LogFormat::Json }
     }
 }
 
@@ -101,8 +143,10 @@ pub struct LogWriter<W: Write = BufWriter<File>> {
     mcap: mcap::Writer<NoSeek<W>>,
     path: PathBuf,
     options: WriterOptions,
-    /// MCAP channel id of each [`Channel`].
+    /// MCAP channel id of each [`Channel`] (JSON format).
     channel_ids: [u16; Channel::COUNT],
+    /// MCAP channel id of each [`Ros2Topic`] (ROS 2 format).
+    ros2_ids: [u16; Ros2Topic::COUNT],
     /// Messages written per channel (also the next sequence number).
     written: ChannelCounts,
     /// Messages in closed chunks per channel.
@@ -164,7 +208,10 @@ impl<W: Write> LogWriter<W> {
         let err = |e| LogError::from_mcap(&path, action, e);
         let mut mcap = mcap::WriteOptions::new()
             .compression(None)
-            .profile("")
+            .profile(match options.format {
+                LogFormat::Json => "",
+                LogFormat::Ros2 => ros2::PROFILE,
+            })
             .library(concat!("forcectl-log ", env!("CARGO_PKG_VERSION")))
             .use_chunks(true)
             // Append-only output: a chunk is assembled in memory and written
@@ -176,15 +223,41 @@ impl<W: Write> LogWriter<W> {
             .create(NoSeek::new(out))
             .map_err(err)?;
         let mut channel_ids = [0; Channel::COUNT];
-        for channel in Channel::ALL {
-            let schema = serde_json::to_vec(&channel.schema()).map_err(|source| LogError::Encode {
-                path: path.clone(),
-                topic: channel.topic(),
-                source,
-            })?;
-            let schema_id = mcap.add_schema(channel.schema_name(), SCHEMA_ENCODING, &schema).map_err(err)?;
-            channel_ids[channel.index()] =
-                mcap.add_channel(schema_id, channel.topic(), MESSAGE_ENCODING, &BTreeMap::new()).map_err(err)?;
+        let mut ros2_ids = [0; Ros2Topic::COUNT];
+        match options.format {
+            LogFormat::Json => {
+                for channel in Channel::ALL {
+                    let schema = serde_json::to_vec(&channel.schema()).map_err(|source| LogError::Encode {
+                        path: path.clone(),
+                        topic: channel.topic(),
+                        source,
+                    })?;
+                    let schema_id = mcap.add_schema(channel.schema_name(), SCHEMA_ENCODING, &schema).map_err(err)?;
+                    channel_ids[channel.index()] = mcap
+                        .add_channel(schema_id, channel.topic(), MESSAGE_ENCODING, &BTreeMap::new())
+                        .map_err(err)?;
+                }
+            }
+            LogFormat::Ros2 => {
+                // One schema per message type, shared by its topics.
+                let mut schemas = BTreeMap::new();
+                for topic in Ros2Topic::ALL {
+                    let name = topic.schema_name();
+                    let schema_id = match schemas.get(name) {
+                        Some(&id) => id,
+                        None => {
+                            // Every type of Ros2Topic has its .msg files in this crate.
+                            let text = ros2::definition(name).unwrap_or_default();
+                            let id = mcap.add_schema(name, ros2::SCHEMA_ENCODING, text.as_bytes()).map_err(err)?;
+                            schemas.insert(name, id);
+                            id
+                        }
+                    };
+                    ros2_ids[topic.index()] = mcap
+                        .add_channel(schema_id, topic.topic(), ros2::MESSAGE_ENCODING, &BTreeMap::new())
+                        .map_err(err)?;
+                }
+            }
         }
         // The schemas and channels go into a first chunk of their own, on disk
         // before the first sample.
@@ -194,6 +267,7 @@ impl<W: Write> LogWriter<W> {
             path,
             options,
             channel_ids,
+            ros2_ids,
             written: ChannelCounts::default(),
             flushed: ChannelCounts::default(),
             chunk_fill: 0,
@@ -228,7 +302,7 @@ impl<W: Write> LogWriter<W> {
     /// [`LogError::Io`] or [`LogError::Write`]; after an error every later
     /// write fails too, and the file ends at its last complete chunk.
     pub fn write_force(&mut self, time_ns: u64, msg: &ForceSample) -> Result<(), LogError> {
-        self.put(Channel::Force, time_ns, msg)
+        self.put(Channel::Force, time_ns, SampleRef::Force(msg))
     }
 
     /// Writes a `/pose` sample at `time_ns`.
@@ -236,7 +310,7 @@ impl<W: Write> LogWriter<W> {
     /// # Errors
     /// As [`LogWriter::write_force`].
     pub fn write_pose(&mut self, time_ns: u64, msg: &PoseSample) -> Result<(), LogError> {
-        self.put(Channel::Pose, time_ns, msg)
+        self.put(Channel::Pose, time_ns, SampleRef::Pose(msg))
     }
 
     /// Writes a `/joints` sample at `time_ns`.
@@ -244,7 +318,7 @@ impl<W: Write> LogWriter<W> {
     /// # Errors
     /// As [`LogWriter::write_force`].
     pub fn write_joints(&mut self, time_ns: u64, msg: &JointSample) -> Result<(), LogError> {
-        self.put(Channel::Joints, time_ns, msg)
+        self.put(Channel::Joints, time_ns, SampleRef::Joints(msg))
     }
 
     /// Writes a `/controller` sample at `time_ns`.
@@ -252,7 +326,7 @@ impl<W: Write> LogWriter<W> {
     /// # Errors
     /// As [`LogWriter::write_force`].
     pub fn write_controller(&mut self, time_ns: u64, msg: &ControllerSample) -> Result<(), LogError> {
-        self.put(Channel::Controller, time_ns, msg)
+        self.put(Channel::Controller, time_ns, SampleRef::Controller(msg))
     }
 
     /// Writes an `/events` message at `time_ns`. A fault closes the chunk
@@ -262,7 +336,7 @@ impl<W: Write> LogWriter<W> {
     /// # Errors
     /// As [`LogWriter::write_force`].
     pub fn write_event(&mut self, time_ns: u64, msg: &Event) -> Result<(), LogError> {
-        self.put(Channel::Events, time_ns, msg)?;
+        self.put(Channel::Events, time_ns, SampleRef::Event(msg))?;
         if msg.kind == EventKind::Fault { self.flush() } else { Ok(()) }
     }
 
@@ -331,22 +405,41 @@ impl<W: Write> LogWriter<W> {
         Ok(written)
     }
 
-    fn put<T: Serialize>(&mut self, channel: Channel, time_ns: u64, msg: &T) -> Result<(), LogError> {
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, msg).map_err(|source| LogError::Encode {
-            path: self.path.clone(),
-            topic: channel.topic(),
-            source,
-        })?;
+    fn put(&mut self, channel: Channel, time_ns: u64, sample: SampleRef<'_>) -> Result<(), LogError> {
         let n = self.written.get(channel);
         // A channel holds at most 2^32 messages with distinct sequence numbers
         // (50 days at 1 kHz); later ones wrap, which MCAP allows.
-        let header = mcap::records::MessageHeader {
-            channel_id: self.channel_ids[channel.index()],
-            sequence: n as u32,
-            log_time: time_ns,
-            publish_time: time_ns,
-        };
+        let sequence = n as u32;
+        match self.options.format {
+            LogFormat::Json => {
+                self.buf.clear();
+                serde_json::to_writer(&mut self.buf, &sample).map_err(|source| LogError::Encode {
+                    path: self.path.clone(),
+                    topic: channel.topic(),
+                    source,
+                })?;
+                self.put_record(channel, self.channel_ids[channel.index()], sequence, time_ns)?;
+            }
+            LogFormat::Ros2 => {
+                if time_ns > ros2::MAX_STAMP_NS {
+                    return Err(LogError::Stamp { path: self.path.clone(), topic: channel.topic(), time_ns });
+                }
+                // The messages of a sample go into one chunk: the chunk is
+                // only closed after the last of them.
+                for &topic in Ros2Topic::of(channel) {
+                    ros2::encode(topic, time_ns, sample, &mut self.buf);
+                    self.put_record(channel, self.ros2_ids[topic.index()], sequence, time_ns)?;
+                }
+            }
+        }
+        self.written.add(channel, 1);
+        if self.chunk_fill >= self.options.chunk_bytes { self.flush() } else { Ok(()) }
+    }
+
+    /// Writes `self.buf` as a message on MCAP channel `id`.
+    fn put_record(&mut self, channel: Channel, id: u16, sequence: u32, time_ns: u64) -> Result<(), LogError> {
+        let header =
+            mcap::records::MessageHeader { channel_id: id, sequence, log_time: time_ns, publish_time: time_ns };
         self.mcap.write_to_known_channel(&header, &self.buf).map_err(|e| {
             LogError::from_mcap(
                 &self.path,
@@ -360,9 +453,8 @@ impl<W: Write> LogWriter<W> {
                 e,
             )
         })?;
-        self.written.add(channel, 1);
         self.chunk_fill += self.buf.len() as u64 + MESSAGE_RECORD_OVERHEAD;
-        if self.chunk_fill >= self.options.chunk_bytes { self.flush() } else { Ok(()) }
+        Ok(())
     }
 }
 

@@ -14,7 +14,8 @@ use forcectl_log::{Channel, LogError, LogMessage, LogReader, LogWriter, Messages
 /// A finished log in memory, one message per chunk.
 fn one_message_per_chunk(counts: [u64; Channel::COUNT]) -> Vec<u8> {
     let sink = SharedSink::default();
-    let mut log = LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 1 }).unwrap();
+    let mut log =
+        LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 1, ..Default::default() }).unwrap();
     write_interleaved(&mut log, counts);
     log.finish().unwrap();
     sink.contents()
@@ -66,7 +67,9 @@ fn a_file_cut_at_a_chunk_end_holds_exactly_the_chunks_before() {
 fn a_file_cut_anywhere_reads_as_a_truncated_prefix() {
     let counts = [6, 5, 4, 3, 2];
     let sink = SharedSink::default();
-    let mut log = LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 700 }).unwrap();
+    let mut log =
+        LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 700, ..Default::default() })
+            .unwrap();
     write_interleaved(&mut log, counts);
     log.finish().unwrap();
     let bytes = sink.contents();
@@ -195,7 +198,9 @@ fn a_message_that_does_not_match_its_schema_is_a_decode_error() {
 fn streaming_yields_what_reading_whole_does() {
     let counts = [9, 7, 5, 3, 2];
     let sink = SharedSink::default();
-    let mut log = LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 500 }).unwrap();
+    let mut log =
+        LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 500, ..Default::default() })
+            .unwrap();
     write_interleaved(&mut log, counts);
     let flushed = log.flushed();
     log.finish().unwrap();

@@ -21,7 +21,7 @@ fn sink_metadata(bytes: &[u8]) -> std::collections::BTreeMap<String, String> {
 fn with_room_in_the_queue_everything_arrives() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
-    let writer = LogWriter::create_with(&path, WriterOptions { chunk_bytes: 2048 }).unwrap();
+    let writer = LogWriter::create_with(&path, WriterOptions { chunk_bytes: 2048, ..Default::default() }).unwrap();
     let sink = LogSink::spawn(writer, 2000).unwrap();
     assert_eq!(sink.path(), path);
     let counts = [400, 300, 200, 100, 50];
@@ -59,7 +59,9 @@ fn a_full_queue_drops_and_counts_instead_of_blocking() {
     let disk = GatedSink::default();
     // Every message closes a chunk, so the logging thread writes to the disk
     // for every message, and the disk stalls from now on.
-    let writer = LogWriter::from_writer(disk.clone(), "stalled", WriterOptions { chunk_bytes: 1 }).unwrap();
+    let writer =
+        LogWriter::from_writer(disk.clone(), "stalled", WriterOptions { chunk_bytes: 1, ..Default::default() })
+            .unwrap();
     disk.close();
     let sink = LogSink::spawn(writer, CAPACITY).unwrap();
 
@@ -118,7 +120,9 @@ fn a_full_queue_drops_and_counts_instead_of_blocking() {
 #[test]
 fn the_logging_threads_error_comes_back_from_finish() {
     let disk = SharedSink::default();
-    let writer = LogWriter::from_writer(disk.clone(), "full-disk", WriterOptions { chunk_bytes: 1 }).unwrap();
+    let writer =
+        LogWriter::from_writer(disk.clone(), "full-disk", WriterOptions { chunk_bytes: 1, ..Default::default() })
+            .unwrap();
     let sink = LogSink::spawn(writer, 64).unwrap();
     disk.start_failing();
     for i in 0..10 {
@@ -139,7 +143,9 @@ fn the_logging_threads_error_comes_back_from_finish() {
 #[test]
 fn after_the_writer_stopped_messages_count_as_dropped() {
     let disk = SharedSink::default();
-    let writer = LogWriter::from_writer(disk.clone(), "full-disk", WriterOptions { chunk_bytes: 1 }).unwrap();
+    let writer =
+        LogWriter::from_writer(disk.clone(), "full-disk", WriterOptions { chunk_bytes: 1, ..Default::default() })
+            .unwrap();
     let sink = LogSink::spawn(writer, 64).unwrap();
     disk.start_failing();
     // The first message fails the thread; from then on the queue has no
@@ -187,7 +193,8 @@ fn try_flush_puts_the_queued_messages_in_the_file_while_the_run_goes_on() {
     let bytes = SharedSink::default();
     let (tx, flushes) = mpsc::channel();
     let out = Announcing { bytes: bytes.clone(), flushes: tx };
-    let writer = LogWriter::from_writer(out, "memory", WriterOptions { chunk_bytes: u64::MAX }).unwrap();
+    let writer =
+        LogWriter::from_writer(out, "memory", WriterOptions { chunk_bytes: u64::MAX, ..Default::default() }).unwrap();
     // The header was flushed at creation.
     let header_len = flushes.recv().unwrap();
     let sink = LogSink::spawn(writer, 64).unwrap();
@@ -231,7 +238,8 @@ impl Write for PanicsOnce {
 #[test]
 fn a_panic_on_the_logging_thread_comes_back_from_finish() {
     let out = PanicsOnce::default();
-    let writer = LogWriter::from_writer(out.clone(), "buggy", WriterOptions { chunk_bytes: 1 }).unwrap();
+    let writer =
+        LogWriter::from_writer(out.clone(), "buggy", WriterOptions { chunk_bytes: 1, ..Default::default() }).unwrap();
     let sink = LogSink::spawn(writer, 16).unwrap();
     for i in 0..3 {
         sink.try_log(time_ns(Channel::Force, i), common::force(i)).unwrap();

@@ -51,7 +51,7 @@ fn assert_holds(log: &LogReader, counts: [u64; Channel::COUNT]) {
 fn round_trip_of_every_channel() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
-    let mut log = LogWriter::create_with(&path, WriterOptions { chunk_bytes: 4096 }).unwrap();
+    let mut log = LogWriter::create_with(&path, WriterOptions { chunk_bytes: 4096, ..Default::default() }).unwrap();
     assert_eq!(log.path(), path);
     write_interleaved(&mut log, COUNTS);
     assert_eq!(log.written().as_array(), COUNTS);
@@ -99,7 +99,8 @@ fn round_trip_of_every_channel() {
 fn a_chunk_closes_once_it_holds_chunk_bytes() {
     // One message per chunk: everything is on disk after every write.
     let sink = SharedSink::default();
-    let mut log = LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 1 }).unwrap();
+    let mut log =
+        LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 1, ..Default::default() }).unwrap();
     for i in 0..20 {
         log.write_force(i, &common::force(i)).unwrap();
         assert_eq!(log.flushed(), log.written());
@@ -111,7 +112,9 @@ fn a_chunk_closes_once_it_holds_chunk_bytes() {
 
     // Never closed by size: only by flush and by a fault event.
     let sink = SharedSink::default();
-    let mut log = LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: u64::MAX }).unwrap();
+    let mut log =
+        LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: u64::MAX, ..Default::default() })
+            .unwrap();
     let header_len = sink.contents().len();
     for i in 0..5 {
         log.write_force(i, &common::force(i)).unwrap();
@@ -143,7 +146,12 @@ fn chunk_size_is_counted_in_message_bytes() {
         sensor_fault: false,
     };
     assert_eq!(serde_json::to_vec(&msg).unwrap().len(), 77);
-    let mut log = LogWriter::from_writer(SharedSink::default(), "memory", WriterOptions { chunk_bytes: 300 }).unwrap();
+    let mut log = LogWriter::from_writer(
+        SharedSink::default(),
+        "memory",
+        WriterOptions { chunk_bytes: 300, ..Default::default() },
+    )
+    .unwrap();
     let mut flushed = Vec::new();
     for i in 0..10 {
         log.write_force(i, &msg).unwrap();
@@ -223,7 +231,8 @@ fn finish_returns_the_error_of_the_last_flush() {
 #[test]
 fn after_a_failed_write_every_write_fails_and_the_file_ends_at_its_last_chunk() {
     let sink = SharedSink::default();
-    let mut log = LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 1 }).unwrap();
+    let mut log =
+        LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 1, ..Default::default() }).unwrap();
     for i in 0..7 {
         log.write_force(time_ns(Channel::Force, i), &common::force(i)).unwrap();
     }
@@ -258,7 +267,9 @@ fn dropping_without_finish_closes_the_file_on_a_best_effort_basis() {
     // its last complete chunk.
     let sink = SharedSink::default();
     {
-        let mut log = LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 1 }).unwrap();
+        let mut log =
+            LogWriter::from_writer(sink.clone(), "memory", WriterOptions { chunk_bytes: 1, ..Default::default() })
+                .unwrap();
         write_interleaved(&mut log, [3, 0, 0, 0, 0]);
         sink.start_failing();
     }

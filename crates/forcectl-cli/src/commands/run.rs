@@ -20,7 +20,7 @@ use forcectl_cli::program::exec::{Outcome, Pacer, SinkLogger, SystemClock, WithS
 use forcectl_cli::program::{
     Axis, CellSpec, Interpreter, Logger, NullLogger, PHASES, Robot, RunConfig, RunError, Task, check, parse,
 };
-use forcectl_log::{Channel, Event, LogMessage, LogSink, LogWriter, SinkReport};
+use forcectl_log::{Channel, Event, LogMessage, LogSink, LogWriter, SinkReport, WriterOptions};
 use forcectl_model::{Arm, load_arm};
 use forcectl_sim::scenario::deburr::{DeburrCell, DeburrConfig, wrist_sensor};
 use forcectl_sim::scenario::seed2::Ur3;
@@ -127,7 +127,8 @@ fn execute<R: Robot<M>, const M: usize>(
     // The log comes last: everything that can be refused has been checked.
     let sink = match &args.mcap {
         Some(path) => {
-            let writer = LogWriter::create(path)?;
+            let options = WriterOptions { format: args.log_format.into(), ..WriterOptions::default() };
+            let writer = LogWriter::create_with(path, options)?;
             Some(LogSink::spawn(writer, LOG_QUEUE)?)
         }
         None => None,

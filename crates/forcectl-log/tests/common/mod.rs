@@ -345,3 +345,24 @@ pub fn validate(schema: &Value, value: &Value, at: &str) -> Vec<String> {
 pub fn same(a: f64, b: f64) -> bool {
     a == b || (a.is_nan() && b.is_nan())
 }
+
+/// Asserts that `log` holds the first `counts[c]` generated messages of
+/// every channel `c`.
+pub fn assert_prefix(log: &forcectl_log::LogReader, counts: [u64; Channel::COUNT]) {
+    assert_eq!(log.counts().as_array(), counts);
+    for (m, i) in log.force().iter().zip(0..) {
+        assert_eq!((m.log_time_ns, m.msg.clone()), (time_ns(Channel::Force, i), force(i)));
+    }
+    for (m, i) in log.pose().iter().zip(0..) {
+        assert_eq!((m.log_time_ns, m.msg.clone()), (time_ns(Channel::Pose, i), pose(i)));
+    }
+    for (m, i) in log.joints().iter().zip(0..) {
+        assert_eq!((m.log_time_ns, m.msg.clone()), (time_ns(Channel::Joints, i), joints(i)));
+    }
+    for (m, i) in log.controller().iter().zip(0..) {
+        assert_eq!((m.log_time_ns, m.msg.clone()), (time_ns(Channel::Controller, i), controller(i)));
+    }
+    for (m, i) in log.events().iter().zip(0..) {
+        assert_eq!((m.log_time_ns, m.msg.clone()), (time_ns(Channel::Events, i), event(i)));
+    }
+}
