@@ -309,34 +309,24 @@ fn decode<T: DeserializeOwned>(data: &[u8]) -> Result<T, serde_json::Error> {
     serde_json::from_slice(data)
 }
 
-/// Checks that a channel with one of our topics is declared the way this
-/// crate writes it.
+/// Checks that a channel with one of our JSON topics is declared the way
+/// this crate writes it.
 fn check_channel(path: &Path, channel: Channel, declared: &mcap::Channel<'_>) -> Result<(), LogError> {
-    let mismatch = |what, found: &str, expected| LogError::Channel {
-        path: path.to_path_buf(),
-        topic: declared.topic.clone(),
-        what,
-        found: found.to_owned(),
-        expected,
-    };
-    if declared.message_encoding != MESSAGE_ENCODING {
-        return Err(mismatch("message encoding", &declared.message_encoding, MESSAGE_ENCODING));
-    }
-    let Some(schema) = declared.schema.as_deref() else {
-        return Err(mismatch("schema", "none", channel.schema_name()));
-    };
-    if schema.encoding != SCHEMA_ENCODING {
-        return Err(mismatch("schema encoding", &schema.encoding, SCHEMA_ENCODING));
-    }
-    if schema.name != channel.schema_name() {
-        return Err(mismatch("schema name", &schema.name, channel.schema_name()));
-    }
-    Ok(())
+    check_declared(path, declared, [MESSAGE_ENCODING, SCHEMA_ENCODING, channel.schema_name()])
 }
 
 /// Checks that a channel with one of our `ros2` topics is declared the way
-/// this crate writes it.
+/// this crate writes it (its CDR message encoding is already known).
 fn check_ros2_channel(path: &Path, topic: Ros2Topic, declared: &mcap::Channel<'_>) -> Result<(), LogError> {
+    check_declared(path, declared, [ros2::MESSAGE_ENCODING, ros2::SCHEMA_ENCODING, topic.schema_name()])
+}
+
+/// Checks a channel's message encoding, schema encoding and schema name.
+fn check_declared(
+    path: &Path,
+    declared: &mcap::Channel<'_>,
+    [message_encoding, schema_encoding, schema_name]: [&'static str; 3],
+) -> Result<(), LogError> {
     let mismatch = |what, found: &str, expected| LogError::Channel {
         path: path.to_path_buf(),
         topic: declared.topic.clone(),
@@ -344,14 +334,17 @@ fn check_ros2_channel(path: &Path, topic: Ros2Topic, declared: &mcap::Channel<'_
         found: found.to_owned(),
         expected,
     };
-    let Some(schema) = declared.schema.as_deref() else {
-        return Err(mismatch("schema", "none", topic.schema_name()));
-    };
-    if schema.encoding != ros2::SCHEMA_ENCODING {
-        return Err(mismatch("schema encoding", &schema.encoding, ros2::SCHEMA_ENCODING));
+    if declared.message_encoding != message_encoding {
+        return Err(mismatch("message encoding", &declared.message_encoding, message_encoding));
     }
-    if schema.name != topic.schema_name() {
-        return Err(mismatch("schema name", &schema.name, topic.schema_name()));
+    let Some(schema) = declared.schema.as_deref() else {
+        return Err(mismatch("schema", "none", schema_name));
+    };
+    if schema.encoding != schema_encoding {
+        return Err(mismatch("schema encoding", &schema.encoding, schema_encoding));
+    }
+    if schema.name != schema_name {
+        return Err(mismatch("schema name", &schema.name, schema_name));
     }
     Ok(())
 }

@@ -7,8 +7,8 @@
 use std::path::PathBuf;
 
 use forcectl_log::{
-    Axes, ControllerSample, Event, EventKind, ForceSample, JointSample, LogReader, LogWriter, PoseSample, Quaternion,
-    Stamped, Vector3, WriterOptions,
+    Axes, ControllerSample, Event, EventKind, ForceSample, JointSample, LogFormat, LogReader, LogWriter, PoseSample,
+    Quaternion, Stamped, Vector3, WriterOptions,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
@@ -50,9 +50,12 @@ impl PyLogWriter {
 #[pymethods]
 impl PyLogWriter {
     #[new]
-    #[pyo3(signature = (path, *, chunk_bytes = WriterOptions::DEFAULT_CHUNK_BYTES))]
-    fn new(py: Python<'_>, path: PathBuf, chunk_bytes: u64) -> PyResult<Self> {
-        let w = LogWriter::create_with(&path, WriterOptions { chunk_bytes }).py_err(py)?;
+    #[pyo3(signature = (path, *, chunk_bytes = WriterOptions::DEFAULT_CHUNK_BYTES, format = "json"))]
+    fn new(py: Python<'_>, path: PathBuf, chunk_bytes: u64, format: &str) -> PyResult<Self> {
+        let format = LogFormat::from_name(format).ok_or_else(|| {
+            PyValueError::new_err(format!("LogWriter: `format` = {format:?} must be 'json' or 'ros2'"))
+        })?;
+        let w = LogWriter::create_with(&path, WriterOptions { chunk_bytes, format }).py_err(py)?;
         Ok(Self { inner: Some(w), path })
     }
 

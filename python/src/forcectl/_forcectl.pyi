@@ -9,7 +9,7 @@ arrays. Units: N, rad (or m), s; gains in output units per newton.
 
 import os
 from types import TracebackType
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -638,9 +638,13 @@ class LogWriter:
 
     Times are ns of simulated (or real) time; per-axis fields take up to 6
     values; units as in the channel schemas (N, N m, m, rad, rad/s, N/rad).
+    ``format="ros2"`` writes a ROS 2 bag in MCAP (standard messages, CDR)
+    instead of the default JSON messages; ``read_log`` reads both.
     """
 
-    def __new__(cls, path: _PathLike, *, chunk_bytes: int = ...) -> "LogWriter": ...
+    def __new__(
+        cls, path: _PathLike, *, chunk_bytes: int = ..., format: Literal["json", "ros2"] = ...
+    ) -> "LogWriter": ...
     def write_force(
         self,
         time_ns: int,

@@ -3,7 +3,12 @@
 The files are the ones ``forcectl-log`` writes: one channel per signal group
 (``/force``, ``/pose``, ``/joints``, ``/controller``, ``/events``), JSON
 messages with declared JSON Schemas, so the official ``mcap`` package and
-Foxglove read them too.
+Foxglove read them too. ``LogWriter(path, format="ros2")`` writes a ROS 2 bag
+in MCAP instead (``geometry_msgs/msg/WrenchStamped``, ``sensor_msgs/msg/
+JointState``, ``geometry_msgs/msg/PoseStamped``, ``forcectl_msgs`` for the
+controller and the events; CDR with ``ros2msg`` schemas) for ``rosbags``,
+rosbag2 and ROS 2 viewers. ``read_log`` reads both formats into the same
+channels.
 """
 
 from __future__ import annotations
@@ -71,7 +76,7 @@ class Log:
 
 
 def read_log(path: Union[str, "os.PathLike[str]"]) -> Log:
-    """Reads a forcectl MCAP log.
+    """Reads a forcectl MCAP log, in the json or the ros2 format.
 
     Parameters
     ----------
