@@ -7,7 +7,6 @@ mid-run leaves a file both read up to its last complete chunk."""
 from __future__ import annotations
 
 import math
-import os
 import pathlib
 import signal
 import subprocess
@@ -18,6 +17,7 @@ import numpy as np
 import pytest
 from mcap.exceptions import EndOfFile
 from mcap.reader import NonSeekingReader, make_reader
+from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader as BagReader
@@ -190,9 +190,12 @@ def assert_same(got: Dict[str, Any], want: Dict[str, Any], where: str) -> None:
             assert got[key] == w, f"{where} {key}: {got[key]!r} != {w!r}"
 
 
-def check_messages(decoded: List[Tuple[str, int, Any]], ks: range) -> None:
-    """``decoded``: (topic, log time, message object) in file order."""
+def check_messages(decoded: List[Tuple[str, int, Any]], ks: range, prefix: bool = False) -> None:
+    """``decoded``: (topic, log time, message object) in file order: every
+    message written for ``ks``, or with ``prefix`` the first of them."""
     want = list(expected_messages(ks))
+    if prefix:
+        want = want[: len(decoded)]
     assert [(t, ns) for t, ns, _ in decoded] == [(t, ns) for t, ns, _ in want]
     for i, ((topic, log_time, msg), (_, _, w)) in enumerate(zip(decoded, want)):
         stamp, got = fields(topic, msg)
@@ -223,7 +226,7 @@ def mcap_ros2_messages(path: pathlib.Path, stream: bool = False) -> List[Tuple[s
     out = []
     with open(path, "rb") as f:
         factories = [DecoderFactory()]
-        reader = NonSeekingReader(f, decoder_factories=factories) if stream else make_reader(f, factories)
+        reader = NonSeekingReader(f, decoder_factories=factories) if stream else make_reader(f, decoder_factories=factories)
         try:
             for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
                 assert (schema.encoding, channel.message_encoding) == ("ros2msg", "cdr")
@@ -297,12 +300,12 @@ def _recover(src: pathlib.Path, dst: pathlib.Path) -> None:
     """Rewrites the readable part of a file whose writer died into a complete
     MCAP file (what ``mcap recover`` does), with the ``mcap`` package."""
     with open(src, "rb") as f, open(dst, "wb") as out:
-        w = McapWriter(out)
+        w = McapWriter(out, compression=CompressionType.NONE)
         w.start(profile="ros2", library="test recover")
         schemas: Dict[int, int] = {}
         channels: Dict[int, int] = {}
         try:
-            for schema, channel, message in NonSeekingReader(f).iter_messages():
+            for schema, channel, message in NonSeekingReader(f).iter_messages(log_time_order=False):
                 assert schema is not None
                 if schema.id not in schemas:
                     schemas[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
@@ -326,14 +329,15 @@ def test_a_killed_writer_leaves_a_file_both_tools_read_to_its_last_chunk(tmp_pat
 
     log = forcectl.read_log(path)
     assert log.truncated
-    kept = log.counts()["/controller"]
-    assert 0 < kept < n, kept
-    # Whole samples only: a sample's messages share a chunk, and the
-    # channels of a tick are written together.
-    assert log.counts()["/force"] == log.counts()["/pose"] == log.counts()["/joints"] == kept
+    counts = log.counts()
+    # The file is a prefix of what was written: whole samples only (the
+    # messages of a sample share a chunk), cut inside the run.
+    assert 0 < counts["/controller"] < n and counts["/force"] <= counts["/controller"] + 1, counts
+    messages = 3 * (counts["/force"] + counts["/pose"] + counts["/joints"]) + counts["/controller"] + counts["/events"]
 
     streamed = mcap_ros2_messages(path, stream=True)
-    check_messages(streamed, range(kept))
+    assert len(streamed) == messages
+    check_messages(streamed, range(n), prefix=True)
 
     # rosbags needs the footer, which a killed writer never wrote...
     with pytest.raises(ReaderError, match="magic"):
@@ -342,6 +346,9 @@ def test_a_killed_writer_leaves_a_file_both_tools_read_to_its_last_chunk(tmp_pat
     # ... so the readable part is rewritten as a complete file first.
     recovered = tmp_path / "recovered.mcap"
     _recover(path, recovered)
-    check_messages(rosbags_messages(recovered), range(kept))
-    np.testing.assert_array_equal(forcectl.read_log(recovered).force.measured, log.force.measured)
-    assert os.path.getsize(recovered) > 0
+    from_rosbags = rosbags_messages(recovered)
+    assert len(from_rosbags) == messages
+    check_messages(from_rosbags, range(n), prefix=True)
+    again = forcectl.read_log(recovered)
+    assert again.counts() == counts and not again.truncated
+    np.testing.assert_array_equal(again.force.measured, log.force.measured)

@@ -101,7 +101,8 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
              Attributes\n----------\n\
              path : str\n    The log file.\n\
              kind : str\n    Which step failed: ``'create'``, ``'open'``, ``'io'``, ``'write'``, ``'encode'``,\n    \
-             ``'read'``, ``'channel'``, ``'decode'``, ``'spawn'``, ``'thread_panicked'``, ``'config'``.",
+             ``'read'``, ``'channel'``, ``'decode'``, ``'stamp'`` (a time past the ROS 2 stamp),\n    \
+             ``'spawn'``, ``'thread_panicked'``, ``'config'``.",
             &["kind", "path"],
         )?;
         let model = make_class(
@@ -244,7 +245,10 @@ pub(crate) fn log(py: Python<'_>, e: &LogError) -> PyErr {
         LogError::Encode { path, .. } => ("encode", Some(path)),
         LogError::Read { path, .. } => ("read", Some(path)),
         LogError::Channel { path, .. } => ("channel", Some(path)),
-        LogError::Decode { path, .. } => ("decode", Some(path)),
+        // A CDR message of a ros2 log that does not decode is the same
+        // failure as a JSON message that does not.
+        LogError::Decode { path, .. } | LogError::DecodeCdr { path, .. } => ("decode", Some(path)),
+        LogError::Stamp { path, .. } => ("stamp", Some(path)),
         LogError::Spawn { path, .. } => ("spawn", Some(path)),
         LogError::ThreadPanicked { path } => ("thread_panicked", Some(path)),
         LogError::Config { .. } => ("config", None),
