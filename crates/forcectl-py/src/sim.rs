@@ -6,6 +6,7 @@ use forcectl_sim::metrics::{StepSpec, contact_losses, step_metrics};
 use forcectl_sim::plant::{JointParams, JointPlant, JointPlantConfig, PositionLoop, TfPlant};
 use forcectl_sim::scenario::{SplitJoint, StepPlant, StepResult, StepScenario, run_step};
 use numpy::{Complex64, PyArray1, PyArray2};
+use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyComplex, PyDict};
@@ -107,6 +108,19 @@ impl PyTfPlant {
     fn __repr__(&self) -> String {
         let tf = self.inner.tf();
         format!("TfPlant(num={:?}, den={:?}, period={})", tf.num, tf.den, self.period())
+    }
+
+    /// Pickles as `TfPlant(num, den, period)` (for sweeps on a Dask cluster):
+    /// the transfer function and period; the copy starts at rest, as every
+    /// sweep run does.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let tf = this.inner.tf();
+        // Lists, not arrays: a pickled array may come back as an unaligned
+        // view into a message buffer (protocol 5), which `floats` refuses.
+        let args = (tf.num, tf.den, this.period());
+        Ok((slf.get_type().into_any(), args.into_bound_py_any(py)?))
     }
 }
 

@@ -736,6 +736,9 @@ class TfPlant:
     def last_output(self) -> float: ...
     @property
     def strictly_proper(self) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]:
+        """Pickles as ``TfPlant(num, den, period)``; the copy starts at rest."""
+        ...
 
 @final
 class JointPlant:

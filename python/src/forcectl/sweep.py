@@ -34,6 +34,23 @@ PARAMETERS: Dict[str, float] = {
 #: The metrics of every run.
 METRICS = ("rise_time", "overshoot_pct", "settling_time", "steady_state_error", "peak", "max_force", "contact_losses")
 
+#: Units of the parameters and metrics (``SweepResult.to_xarray`` attributes).
+UNITS: Dict[str, str] = {
+    "gain": "rad/N",
+    "stiffness": "N/rad",
+    "xi": "1",
+    "force_ref": "N",
+    "max_command": "rad",
+    "max_rate": "rad/s",
+    "rise_time": "s",
+    "overshoot_pct": "%",
+    "settling_time": "s",
+    "steady_state_error": "N",
+    "peak": "N",
+    "max_force": "N",
+    "contact_losses": "1",
+}
+
 
 class _Bar:
     """A text progress bar on stderr."""
@@ -111,6 +128,35 @@ class SweepResult:
             cols.update({k: v.ravel() for k, v in self.metrics.items()})
         return pd.DataFrame(cols)
 
+    def to_xarray(self) -> Any:
+        """An ``xarray.Dataset`` (needs xarray): one dimension per swept
+        parameter (``run`` for paired runs or no sweep) and ``time``, the
+        parameter values as coordinates, the metrics and ``force`` as
+        variables, units in each one's ``units`` attribute; the fixed
+        parameters are attributes of the dataset."""
+        import xarray as xr
+
+        dims: Tuple[str, ...] = tuple(self.axes) if self.axes else ("run",)
+        coords: Dict[str, Any] = {"time": ("time", self.time, {"units": "s"})}
+        attrs: Dict[str, Any] = {"period": self.period}
+        if self.axes:
+            coords.update({k: (k, v, {"units": UNITS[k]}) for k, v in self.axes.items()})
+        else:
+            coords["run"] = ("run", np.arange(self.runs))
+        for k, v in self.params.items():
+            if k in self.axes:
+                continue
+            if np.all(v == v.flat[0]):
+                attrs[k] = float(v.flat[0])
+            else:
+                coords[k] = (dims, v.reshape(self.shape), {"units": UNITS[k]})
+        data: Dict[str, Any] = {}
+        if self.metrics is not None:
+            data.update({m: (dims, self.metrics[m], {"units": UNITS[m]}) for m in METRICS})
+        if self.force is not None:
+            data["force"] = (dims + ("time",), self.force, {"units": "N"})
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
     def plot(self, metric: str = "overshoot_pct", ax: Any = None) -> Any:
         """A metric over the grid: a map for two swept parameters, a curve for one."""
         from .plot import sweep_map
@@ -158,6 +204,8 @@ def sweep(
     interval: float = 0.1,
     out: Optional[npt.NDArray[np.floating[Any]]] = None,
     dtype: npt.DTypeLike = None,
+    client: Any = None,
+    chunk_runs: Optional[int] = None,
 ) -> SweepResult:
     """Runs the force step of :func:`forcectl.step_response` over many parameter values.
 
@@ -208,6 +256,16 @@ def sweep(
         relative 6e-8 and halves the memory the sweep writes (40 MB for
         10 000 runs of 1000 samples), which in most runs shortens a sweep
         into a fresh array.
+    client : dask.distributed.Client, optional
+        Run the sweep on this Dask cluster: the runs are cut into chunks of
+        ``chunk_runs``, each chunk runs the Rust sweep in a worker with at
+        most the worker's threads (and at most ``threads`` when it is not
+        0), and the result is the one the local sweep gives, bit for bit.
+        A chunk whose worker dies is run again; Ctrl-C cancels the chunks;
+        the dashboard shows the progress (``callback`` is called as chunks
+        finish). ``out`` cannot be given with it.
+    chunk_runs : int, optional
+        Runs per chunk on a cluster (default 4096).
 
     Returns
     -------
@@ -281,6 +339,23 @@ def sweep(
         if out.size % runs != 0 or out.size == 0:
             raise ValueError(f"sweep: `out` has {out.size} elements, must be {runs} runs × samples")
         out2 = out.reshape(runs, out.size // runs)
+    if client is not None:
+        if out is not None:
+            raise ValueError("sweep: `out` cannot be given with `client` (the traces come back from the workers)")
+        from . import _dask
+
+        options = dict(duration=duration, band=band, traces=traces, metrics=metrics, single=kind == np.float32)
+        raw = _dask.sweep_on(
+            client,
+            plant,
+            flat,
+            runs,
+            chunk_runs=_dask.DEFAULT_CHUNK_RUNS if chunk_runs is None else chunk_runs,
+            threads=threads,
+            options=options,
+            report=report if (bar is not None or callback is not None) else None,
+        )
+        return SweepResult({k: v for k, v in swept.items()} if grid else {}, shape, params, raw)
     raw = _forcectl.sweep_step(
         plant,
         duration=duration,

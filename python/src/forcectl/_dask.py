@@ -1,0 +1,82 @@
+"""Sweeps on a Dask cluster: the grid cut into chunks of runs, each chunk run
+by the Rust sweep in a worker, the results put back together in run order.
+
+Used by :func:`forcectl.sweep` when it is given a ``dask.distributed.Client``.
+Every run is simulated alone and the same way whichever chunk, worker or
+thread count it lands on, so the result is bit for bit the local sweep's.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _forcectl
+
+#: Runs per chunk unless ``sweep(chunk_runs=...)`` says otherwise.
+DEFAULT_CHUNK_RUNS = 4096
+
+
+def run_chunk(
+    plant: Any, flat: Dict[str, npt.NDArray[np.float64]], threads: int, options: Dict[str, Any]
+) -> Dict[str, Any]:
+    """Runs one chunk in a worker with at most the worker's threads (all of
+    them for ``threads=0``)."""
+    from distributed import get_worker
+
+    have = get_worker().state.nthreads
+    use = have if threads == 0 else min(threads, have)
+    # Dask may hand over arrays as views into its message buffers, unaligned.
+    own = {k: np.array(v, dtype=np.float64, order="C", copy=True) for k, v in flat.items()}
+    return dict(_forcectl.sweep_step(plant, threads=use, progress=None, out=None, **options, **own))
+
+
+def _chunks(runs: int, chunk_runs: int) -> List[Tuple[int, int]]:
+    return [(a, min(a + chunk_runs, runs)) for a in range(0, runs, chunk_runs)]
+
+
+def sweep_on(
+    client: Any,
+    plant: Any,
+    flat: Dict[str, npt.NDArray[np.float64]],
+    runs: int,
+    *,
+    chunk_runs: int,
+    threads: int,
+    options: Dict[str, Any],
+    report: Optional[Callable[[int, int], None]],
+) -> Dict[str, Any]:
+    """The raw result of ``_forcectl.sweep_step`` over all ``runs``, computed
+    chunk by chunk on ``client``'s workers. A chunk whose worker dies is
+    run again elsewhere (up to 3 times); Ctrl-C cancels the chunks."""
+    from distributed import as_completed
+
+    if chunk_runs < 1:
+        raise _forcectl.ConfigError(f"sweep: `chunk_runs` = {chunk_runs} must be at least 1")
+    spans = _chunks(runs, chunk_runs)
+    futures = []
+    for a, b in spans:
+        part = {k: (v[a:b] if v.size == runs and runs > 1 else v) for k, v in flat.items()}
+        futures.append(client.submit(run_chunk, plant, part, threads, options, pure=False, retries=3))
+    index = {f.key: i for i, f in enumerate(futures)}
+    results: List[Optional[Dict[str, Any]]] = [None] * len(futures)
+    done = 0
+    try:
+        for future in as_completed(futures):
+            i = index[future.key]
+            results[i] = future.result()
+            done += spans[i][1] - spans[i][0]
+            if report is not None:
+                report(done, runs)
+    except BaseException:
+        client.cancel(futures)
+        raise
+    parts = [r for r in results if r is not None]
+    raw: Dict[str, Any] = {"runs": runs, "samples": parts[0]["samples"], "period": parts[0]["period"]}
+    for key in parts[0]:
+        if key in raw:
+            continue
+        raw[key] = np.concatenate([p[key] for p in parts])
+    return raw

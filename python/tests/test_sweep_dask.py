@@ -1,0 +1,142 @@
+"""Sweeps on a real ``dask.distributed.LocalCluster`` of 2 worker processes
+(loopback only, started and closed here): the result is bit for bit the
+local sweep's, whatever the chunking; the plant pickles; ``to_xarray``
+labels the grid."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+from typing import Iterator
+
+import numpy as np
+import pytest
+from distributed import Client, LocalCluster
+
+import forcectl
+
+GAINS = np.array([0.02, 0.04, 0.06, 0.08, 0.1])
+STIFFNESS = np.array([200.0, 350.0, 500.0])
+
+
+@pytest.fixture(scope="module")
+def client() -> Iterator[Client]:
+    cluster = LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        worker_dashboard_address=None,
+    )
+    c = Client(cluster, timeout="60s")
+    try:
+        yield c
+    finally:
+        c.close(timeout=30)
+        cluster.close(timeout=30)
+
+
+def assert_identical(a: forcectl.SweepResult, b: forcectl.SweepResult) -> None:
+    assert a.shape == b.shape and a.period == b.period
+    assert a.force is not None and b.force is not None
+    assert a.force.dtype == b.force.dtype
+    assert a.force.tobytes() == b.force.tobytes()
+    assert a.metrics is not None and b.metrics is not None
+    for m in a.metrics.fields:
+        assert a.metrics[m].tobytes() == b.metrics[m].tobytes(), m
+
+
+@pytest.mark.parametrize("chunk_runs", [1, 4, 1000])
+def test_a_cluster_sweep_is_the_local_sweep_bit_for_bit(client: Client, chunk_runs: int) -> None:
+    local = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS, duration=1.0)
+    done = []
+    remote = forcectl.sweep(
+        gain=GAINS,
+        stiffness=STIFFNESS,
+        duration=1.0,
+        client=client,
+        chunk_runs=chunk_runs,
+        threads=2,
+        callback=lambda d, n: done.append((d, n)),
+    )
+    assert_identical(local, remote)
+    # Progress as chunks finish, ending at every run.
+    assert done[-1] == (15, 15) and len(done) == -(-15 // chunk_runs)
+    assert [d for d, _ in done] == sorted(d for d, _ in done)
+
+
+def test_a_plant_pickles_and_a_sweep_on_it_runs_on_the_cluster(client: Client) -> None:
+    plant = forcectl.TfPlant.seed1().delayed(2)
+    copy = pickle.loads(pickle.dumps(plant))
+    np.testing.assert_array_equal(copy.num, plant.num)
+    np.testing.assert_array_equal(copy.den, plant.den)
+    assert copy.period == plant.period
+    u = np.sin(np.arange(50) * 0.3)
+    assert forcectl.TfPlant(plant.num, plant.den, plant.period).run(u).tobytes() == copy.run(u).tobytes()
+
+    kw = dict(gain=GAINS[:3], xi=np.array([0.99, 0.997]), samples=120, dtype=np.float32)
+    local = forcectl.sweep(plant, **kw)  # type: ignore[arg-type]
+    remote = forcectl.sweep(plant, client=client, chunk_runs=2, **kw)  # type: ignore[arg-type]
+    assert_identical(local, remote)
+    assert remote.force is not None and remote.force.dtype == np.float32
+
+
+def test_paired_runs_and_metrics_only(client: Client) -> None:
+    kw = dict(gain=GAINS, stiffness=np.linspace(300, 400, 5), grid=False, traces=False, duration=0.5)
+    local = forcectl.sweep(**kw)  # type: ignore[arg-type]
+    remote = forcectl.sweep(client=client, chunk_runs=2, **kw)  # type: ignore[arg-type]
+    assert remote.force is None and remote.shape == (5,)
+    assert local.metrics is not None and remote.metrics is not None
+    for m in local.metrics.fields:
+        assert local.metrics[m].tobytes() == remote.metrics[m].tobytes(), m
+    with pytest.raises(ValueError, match="`out` cannot be given with `client`"):
+        forcectl.sweep(gain=GAINS, client=client, out=np.zeros((5, 300)))
+    with pytest.raises(forcectl.ConfigError, match="chunk_runs"):
+        forcectl.sweep(gain=GAINS, client=client, chunk_runs=0)
+
+
+def test_to_xarray_names_the_grid() -> None:
+    r = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS, force_ref=50.0, duration=0.5)
+    ds = r.to_xarray()
+    assert ds["force"].dims == ("gain", "stiffness", "time")
+    assert ds["force"].shape == (5, 3, len(r.time))
+    np.testing.assert_array_equal(ds["gain"].values, GAINS)
+    np.testing.assert_array_equal(ds["stiffness"].values, STIFFNESS)
+    assert ds["gain"].attrs["units"] == "rad/N" and ds["stiffness"].attrs["units"] == "N/rad"
+    assert ds["time"].attrs["units"] == "s" and ds["force"].attrs["units"] == "N"
+    assert ds["overshoot_pct"].attrs["units"] == "%" and ds["rise_time"].attrs["units"] == "s"
+    assert ds.attrs["force_ref"] == 50.0 and ds.attrs["xi"] == 0.997
+    # Selecting by value gives the run of that gain and stiffness.
+    run = ds["force"].sel(gain=0.06, stiffness=350.0).values
+    assert r.force is not None
+    assert run.tobytes() == r.force[2, 1].tobytes()
+    assert r.metrics is not None
+    assert float(ds["peak"].sel(gain=0.1, stiffness=500.0)) == r.metrics.peak[4, 2]
+    paired = forcectl.sweep(gain=GAINS, stiffness=STIFFNESS[[0, 1, 2, 0, 1]], grid=False, traces=False).to_xarray()
+    assert paired["peak"].dims == ("run",) and "force" not in paired
+    np.testing.assert_array_equal(paired["stiffness"].values, STIFFNESS[[0, 1, 2, 0, 1]])
+    assert paired["stiffness"].dims == ("run",)
+
+
+def test_a_worker_killed_mid_sweep_is_replaced_and_the_result_is_complete(client: Client) -> None:
+    kw = dict(gain=np.linspace(0.02, 0.1, 8), stiffness=STIFFNESS, duration=20.0)
+    local = forcectl.sweep(**kw)  # type: ignore[arg-type]
+    before = client.run(os.getpid)
+    victim = sorted(before.values())[0]
+    killed = []
+
+    def kill_one(done: int, total: int) -> None:
+        # After the first chunk, while the others are queued or running.
+        if not killed:
+            os.kill(victim, signal.SIGKILL)
+            killed.append(done)
+
+    remote = forcectl.sweep(client=client, chunk_runs=1, callback=kill_one, **kw)  # type: ignore[arg-type]
+    assert killed and killed[0] < 24
+    assert_identical(local, remote)
+    # The nanny started a new worker in place of the killed one.
+    client.wait_for_workers(2, timeout=60)
+    after = set(client.run(os.getpid).values())
+    assert victim not in after and len(after) == 2
