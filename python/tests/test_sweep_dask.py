@@ -93,6 +93,8 @@ def test_paired_runs_and_metrics_only(client: Client) -> None:
         assert local.metrics[m].tobytes() == remote.metrics[m].tobytes(), m
     with pytest.raises(ValueError, match="`out` cannot be given with `client`"):
         forcectl.sweep(gain=GAINS, client=client, out=np.zeros((5, 300)))
+    with pytest.raises(TypeError, match="SplitJoint"):
+        forcectl.sweep(forcectl.SplitJoint(), gain=GAINS, client=client)
     with pytest.raises(forcectl.ConfigError, match="chunk_runs"):
         forcectl.sweep(gain=GAINS, client=client, chunk_runs=0)
 

@@ -263,7 +263,8 @@ def sweep(
         0), and the result is the one the local sweep gives, bit for bit.
         A chunk whose worker dies is run again; Ctrl-C cancels the chunks;
         the dashboard shows the progress (``callback`` is called as chunks
-        finish). ``out`` cannot be given with it.
+        finish). ``out`` cannot be given with it, nor (for now) a
+        ``SplitJoint`` plant, which does not pickle.
     chunk_runs : int, optional
         Runs per chunk on a cluster (default 4096).
 
@@ -342,6 +343,8 @@ def sweep(
     if client is not None:
         if out is not None:
             raise ValueError("sweep: `out` cannot be given with `client` (the traces come back from the workers)")
+        if isinstance(plant, SplitJoint):
+            raise TypeError("sweep: a SplitJoint plant cannot be sent to Dask workers yet; sweep it without `client`")
         from . import _dask
 
         options = dict(duration=duration, band=band, traces=traces, metrics=metrics, single=kind == np.float32)
