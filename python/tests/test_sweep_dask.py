@@ -20,6 +20,11 @@ GAINS = np.array([0.02, 0.04, 0.06, 0.08, 0.1])
 STIFFNESS = np.array([200.0, 350.0, 500.0])
 
 
+#: Each worker's memory limit (Dask pauses a worker at 80 % and kills it at
+#: 95 %): the Zarr test's traces exceed it.
+MEMORY_LIMIT = 250e6
+
+
 @pytest.fixture(scope="module")
 def client() -> Iterator[Client]:
     cluster = LocalCluster(
@@ -29,6 +34,9 @@ def client() -> Iterator[Client]:
         host="127.0.0.1",
         dashboard_address=None,
         worker_dashboard_address=None,
+        memory_limit=MEMORY_LIMIT,
+        # No dashboard; the scheduler's HTTP endpoints on a free loopback port.
+        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
     )
     c = Client(cluster, timeout="60s")
     try:
@@ -142,3 +150,30 @@ def test_a_worker_killed_mid_sweep_is_replaced_and_the_result_is_complete(client
     client.wait_for_workers(2, timeout=60)
     after = set(client.run(os.getpid).values())
     assert victim not in after and len(after) == 2
+
+
+def test_traces_larger_than_a_workers_memory_go_to_zarr_chunk_by_chunk(
+    client: Client, tmp_path: "os.PathLike[str]"
+) -> None:
+    # 512 runs × 100 000 samples of float64: 410 MB of traces, against
+    # workers limited to 250 MB each, 12.8 MB a chunk.
+    gains = np.linspace(0.02, 0.1, 64)
+    stiffness = np.linspace(200.0, 550.0, 8)
+    kw = dict(gain=gains, stiffness=stiffness, samples=100_000)
+    store = os.path.join(os.fspath(tmp_path), "traces.zarr")
+    r = forcectl.sweep(client=client, chunk_runs=16, traces=f"zarr://{store}", **kw)  # type: ignore[arg-type]
+    assert r.force is not None and r.force.shape == (64, 8, 100_000)
+    assert r.force.nbytes > MEMORY_LIMIT  # more than a worker may hold: never held at once
+    # Lazy: a row read from the store equals the local sweep of that row, bit for bit.
+    for i in [0, 37, 63]:
+        local = forcectl.sweep(gain=gains[i : i + 1], stiffness=stiffness, samples=100_000)
+        assert local.force is not None and local.metrics is not None and r.metrics is not None
+        assert np.asarray(r.force[i]).tobytes() == local.force[0].tobytes()
+        assert r.metrics.peak[i].tobytes() == local.metrics.peak[0].tobytes()
+    ds = r.to_xarray()
+    assert ds["force"].dims == ("gain", "stiffness", "time") and ds["force"].chunks is not None
+    assert float(ds["force"].sel(gain=gains[37], stiffness=stiffness[3]).isel(time=-1)) == float(r.force[37, 3, -1])
+    with pytest.raises(ValueError, match="needs a `client`"):
+        forcectl.sweep(gain=gains[:2], traces=f"zarr://{store}")
+    with pytest.raises(ValueError, match="zarr://PATH"):
+        forcectl.sweep(gain=gains[:2], traces="s3://bucket", client=object())

@@ -20,17 +20,37 @@ DEFAULT_CHUNK_RUNS = 4096
 
 
 def run_chunk(
-    plant: Any, flat: Dict[str, npt.NDArray[np.float64]], threads: int, options: Dict[str, Any]
+    plant: Any,
+    flat: Dict[str, npt.NDArray[np.float64]],
+    threads: int,
+    options: Dict[str, Any],
+    zarr_rows: Optional[Tuple[str, int, int]] = None,
 ) -> Dict[str, Any]:
     """Runs one chunk in a worker with at most the worker's threads (all of
-    them for ``threads=0``)."""
+    them for ``threads=0``). With ``zarr_rows = (path, first, end)`` the
+    chunk's traces go into rows ``first:end`` of the Zarr array at ``path``
+    (one Zarr chunk: no two tasks write the same chunk) and are not returned."""
     from distributed import get_worker
 
     have = get_worker().state.nthreads
     use = have if threads == 0 else min(threads, have)
     # Dask may hand over arrays as views into its message buffers, unaligned.
     own = {k: np.array(v, dtype=np.float64, order="C", copy=True) for k, v in flat.items()}
-    return dict(_forcectl.sweep_step(plant, threads=use, progress=None, out=None, **options, **own))
+    raw = dict(_forcectl.sweep_step(plant, threads=use, progress=None, out=None, **options, **own))
+    if zarr_rows is not None:
+        import zarr
+
+        path, first, end = zarr_rows
+        zarr.open_array(store=path, mode="r+")[first:end] = raw.pop("force")
+    return raw
+
+
+def create_zarr(path: str, runs: int, samples: int, chunk_runs: int, dtype: np.dtype[Any]) -> None:
+    """An empty ``runs × samples`` Zarr array at ``path`` (replaced if there
+    is one), chunked ``chunk_runs`` runs by all samples."""
+    import zarr
+
+    zarr.open_array(store=path, mode="w", shape=(runs, samples), chunks=(chunk_runs, samples), dtype=dtype)
 
 
 def _chunks(runs: int, chunk_runs: int) -> List[Tuple[int, int]]:
@@ -47,10 +67,13 @@ def sweep_on(
     threads: int,
     options: Dict[str, Any],
     report: Optional[Callable[[int, int], None]],
+    zarr_path: Optional[str] = None,
 ) -> Dict[str, Any]:
     """The raw result of ``_forcectl.sweep_step`` over all ``runs``, computed
     chunk by chunk on ``client``'s workers. A chunk whose worker dies is
-    run again elsewhere (up to 3 times); Ctrl-C cancels the chunks."""
+    run again elsewhere (up to 3 times); Ctrl-C cancels the chunks. With
+    ``zarr_path`` (an array made by :func:`create_zarr` with the same
+    ``chunk_runs``) the traces are written there and not returned."""
     from distributed import as_completed
 
     if chunk_runs < 1:
@@ -59,7 +82,8 @@ def sweep_on(
     futures = []
     for a, b in spans:
         part = {k: (v[a:b] if v.size == runs and runs > 1 else v) for k, v in flat.items()}
-        futures.append(client.submit(run_chunk, plant, part, threads, options, pure=False, retries=3))
+        rows = None if zarr_path is None else (zarr_path, a, b)
+        futures.append(client.submit(run_chunk, plant, part, threads, options, rows, pure=False, retries=3))
     index = {f.key: i for i, f in enumerate(futures)}
     results: List[Optional[Dict[str, Any]]] = [None] * len(futures)
     done = 0

@@ -86,7 +86,8 @@ class SweepResult:
     force : ndarray or None
         The force the law sees, N, shaped ``shape + (samples,)``, ``float64``
         or (with ``dtype=numpy.float32``) ``float32``; ``None`` if the sweep
-        ran with ``traces=False``.
+        ran with ``traces=False``; a lazy ``dask.array`` over the store with
+        ``traces="zarr://PATH"``.
     metrics : Frame or None
         One array of shape ``shape`` per metric: ``rise_time`` (s),
         ``overshoot_pct`` (%), ``settling_time`` (s), ``steady_state_error``
@@ -197,7 +198,7 @@ def sweep(
     band: float = 0.02,
     grid: bool = True,
     threads: int = 0,
-    traces: bool = True,
+    traces: Union[bool, str] = True,
     metrics: bool = True,
     progress: Optional[bool] = None,
     callback: Optional[Callable[[int, int], object]] = None,
@@ -230,8 +231,13 @@ def sweep(
         broadcast together (paired runs).
     threads : int
         Worker threads (0: one per core).
-    traces : bool
-        Keep every force trace (``runs × samples`` floats).
+    traces : bool or str
+        Keep every force trace (``runs × samples`` floats). With a
+        ``client``, ``"zarr://PATH"`` writes them chunk by chunk into a Zarr
+        array at PATH (a directory every worker can reach, replaced) instead
+        of sending them back, so a sweep larger than memory works; the
+        result's ``force`` is then a lazy ``dask.array`` over that store
+        (needs zarr and dask.array).
     metrics : bool
         Compute the step metrics of every run.
     progress : bool, optional
@@ -347,18 +353,36 @@ def sweep(
             raise TypeError("sweep: a SplitJoint plant cannot be sent to Dask workers yet; sweep it without `client`")
         from . import _dask
 
-        options = dict(duration=duration, band=band, traces=traces, metrics=metrics, single=kind == np.float32)
+        chunk = _dask.DEFAULT_CHUNK_RUNS if chunk_runs is None else chunk_runs
+        zarr_path = None
+        if isinstance(traces, str):
+            if not traces.startswith("zarr://") or len(traces) == len("zarr://"):
+                raise ValueError(f"sweep: `traces` = {traces!r} must be True, False or 'zarr://PATH'")
+            zarr_path = traces[len("zarr://") :]
+            # The length of a run, from one run here; the store is made before the chunks start.
+            first = {k: v[:1] for k, v in flat.items()}
+            length = int(_forcectl.sweep_step(plant, duration=duration, traces=False, metrics=False, **first)["samples"])
+            if chunk >= 1:
+                _dask.create_zarr(zarr_path, runs, length, chunk, kind)
+        options = dict(duration=duration, band=band, traces=bool(traces), metrics=metrics, single=kind == np.float32)
         raw = _dask.sweep_on(
             client,
             plant,
             flat,
             runs,
-            chunk_runs=_dask.DEFAULT_CHUNK_RUNS if chunk_runs is None else chunk_runs,
+            chunk_runs=chunk,
             threads=threads,
             options=options,
             report=report if (bar is not None or callback is not None) else None,
+            zarr_path=zarr_path,
         )
+        if zarr_path is not None:
+            import dask.array as da
+
+            raw["force"] = da.from_zarr(zarr_path)
         return SweepResult({k: v for k, v in swept.items()} if grid else {}, shape, params, raw)
+    if isinstance(traces, str):
+        raise ValueError(f"sweep: `traces` = {traces!r} needs a `client` (a Dask cluster); locally use `out=`")
     raw = _forcectl.sweep_step(
         plant,
         duration=duration,
