@@ -12,6 +12,7 @@ use mcap::McapError;
 use serde::de::DeserializeOwned;
 
 use crate::LogError;
+use crate::ros2::{self, Assembler, Ros2Topic};
 use crate::schema::{
     Channel, ChannelCounts, ControllerSample, Event, ForceSample, JointSample, LogMessage, MESSAGE_ENCODING,
     PoseSample, SCHEMA_ENCODING, Stamped,
@@ -153,6 +154,8 @@ pub struct Messages<R> {
     foreign: u64,
     truncated: bool,
     done: bool,
+    /// The samples of a `ros2` log being collected from their messages.
+    ros2: Assembler,
 }
 
 impl<R: Read> Messages<R> {
@@ -165,6 +168,7 @@ impl<R: Read> Messages<R> {
             foreign: 0,
             truncated: false,
             done: false,
+            ros2: Assembler::default(),
         }
     }
 
@@ -196,7 +200,21 @@ impl<R: Read> Iterator for Messages<R> {
 
     fn next(&mut self) -> Option<Self::Item> {
         while !self.done {
-            let message = match self.inner.next()? {
+            let Some(next) = self.inner.next() else {
+                // A complete file ends with complete samples; a truncated one
+                // (below) may end inside one, which is dropped.
+                if self.ros2.is_pending() {
+                    let err = LogError::DecodeCdr {
+                        path: self.path.clone(),
+                        topic: "(end of file)",
+                        sequence: 0,
+                        what: "the file ends inside a sample",
+                    };
+                    return self.fail(err);
+                }
+                return None;
+            };
+            let message = match next {
                 Ok(message) => message,
                 // The file stops inside a record, a chunk, the summary, or
                 // before its end magic: what was read stands.
@@ -211,6 +229,30 @@ impl<R: Read> Iterator for Messages<R> {
                 }
             };
             self.read += 1;
+            if message.channel.message_encoding == ros2::MESSAGE_ENCODING {
+                let Some(topic) = Ros2Topic::from_topic(&message.channel.topic) else {
+                    self.foreign += 1;
+                    continue;
+                };
+                if let Err(err) = check_ros2_channel(&self.path, topic, &message.channel) {
+                    return self.fail(err);
+                }
+                match self.ros2.feed(topic, message.log_time, message.publish_time, message.sequence, &message.data) {
+                    Ok(None) => continue,
+                    Ok(Some((log_time_ns, publish_time_ns, sequence, msg))) => {
+                        return Some(Ok(Stamped { log_time_ns, publish_time_ns, sequence, msg }));
+                    }
+                    Err(what) => {
+                        let err = LogError::DecodeCdr {
+                            path: self.path.clone(),
+                            topic: topic.topic(),
+                            sequence: message.sequence,
+                            what,
+                        };
+                        return self.fail(err);
+                    }
+                }
+            }
             let Some(channel) = Channel::from_topic(&message.channel.topic) else {
                 self.foreign += 1;
                 continue;
@@ -267,9 +309,24 @@ fn decode<T: DeserializeOwned>(data: &[u8]) -> Result<T, serde_json::Error> {
     serde_json::from_slice(data)
 }
 
-/// Checks that a channel with one of our topics is declared the way this
-/// crate writes it.
+/// Checks that a channel with one of our JSON topics is declared the way
+/// this crate writes it.
 fn check_channel(path: &Path, channel: Channel, declared: &mcap::Channel<'_>) -> Result<(), LogError> {
+    check_declared(path, declared, [MESSAGE_ENCODING, SCHEMA_ENCODING, channel.schema_name()])
+}
+
+/// Checks that a channel with one of our `ros2` topics is declared the way
+/// this crate writes it (its CDR message encoding is already known).
+fn check_ros2_channel(path: &Path, topic: Ros2Topic, declared: &mcap::Channel<'_>) -> Result<(), LogError> {
+    check_declared(path, declared, [ros2::MESSAGE_ENCODING, ros2::SCHEMA_ENCODING, topic.schema_name()])
+}
+
+/// Checks a channel's message encoding, schema encoding and schema name.
+fn check_declared(
+    path: &Path,
+    declared: &mcap::Channel<'_>,
+    [message_encoding, schema_encoding, schema_name]: [&'static str; 3],
+) -> Result<(), LogError> {
     let mismatch = |what, found: &str, expected| LogError::Channel {
         path: path.to_path_buf(),
         topic: declared.topic.clone(),
@@ -277,17 +334,17 @@ fn check_channel(path: &Path, channel: Channel, declared: &mcap::Channel<'_>) ->
         found: found.to_owned(),
         expected,
     };
-    if declared.message_encoding != MESSAGE_ENCODING {
-        return Err(mismatch("message encoding", &declared.message_encoding, MESSAGE_ENCODING));
+    if declared.message_encoding != message_encoding {
+        return Err(mismatch("message encoding", &declared.message_encoding, message_encoding));
     }
     let Some(schema) = declared.schema.as_deref() else {
-        return Err(mismatch("schema", "none", channel.schema_name()));
+        return Err(mismatch("schema", "none", schema_name));
     };
-    if schema.encoding != SCHEMA_ENCODING {
-        return Err(mismatch("schema encoding", &schema.encoding, SCHEMA_ENCODING));
+    if schema.encoding != schema_encoding {
+        return Err(mismatch("schema encoding", &schema.encoding, schema_encoding));
     }
-    if schema.name != channel.schema_name() {
-        return Err(mismatch("schema name", &schema.name, channel.schema_name()));
+    if schema.name != schema_name {
+        return Err(mismatch("schema name", &schema.name, schema_name));
     }
     Ok(())
 }

@@ -34,6 +34,23 @@ PARAMETERS: Dict[str, float] = {
 #: The metrics of every run.
 METRICS = ("rise_time", "overshoot_pct", "settling_time", "steady_state_error", "peak", "max_force", "contact_losses")
 
+#: Units of the parameters and metrics (``SweepResult.to_xarray`` attributes).
+UNITS: Dict[str, str] = {
+    "gain": "rad/N",
+    "stiffness": "N/rad",
+    "xi": "1",
+    "force_ref": "N",
+    "max_command": "rad",
+    "max_rate": "rad/s",
+    "rise_time": "s",
+    "overshoot_pct": "%",
+    "settling_time": "s",
+    "steady_state_error": "N",
+    "peak": "N",
+    "max_force": "N",
+    "contact_losses": "1",
+}
+
 
 class _Bar:
     """A text progress bar on stderr."""
@@ -69,7 +86,8 @@ class SweepResult:
     force : ndarray or None
         The force the law sees, N, shaped ``shape + (samples,)``, ``float64``
         or (with ``dtype=numpy.float32``) ``float32``; ``None`` if the sweep
-        ran with ``traces=False``.
+        ran with ``traces=False``; a lazy ``dask.array`` over the store with
+        ``traces="zarr://PATH"``.
     metrics : Frame or None
         One array of shape ``shape`` per metric: ``rise_time`` (s),
         ``overshoot_pct`` (%), ``settling_time`` (s), ``steady_state_error``
@@ -111,6 +129,35 @@ class SweepResult:
             cols.update({k: v.ravel() for k, v in self.metrics.items()})
         return pd.DataFrame(cols)
 
+    def to_xarray(self) -> Any:
+        """An ``xarray.Dataset`` (needs xarray): one dimension per swept
+        parameter (``run`` for paired runs or no sweep) and ``time``, the
+        parameter values as coordinates, the metrics and ``force`` as
+        variables, units in each one's ``units`` attribute; the fixed
+        parameters are attributes of the dataset."""
+        import xarray as xr
+
+        dims: Tuple[str, ...] = tuple(self.axes) if self.axes else ("run",)
+        coords: Dict[str, Any] = {"time": ("time", self.time, {"units": "s"})}
+        attrs: Dict[str, Any] = {"period": self.period}
+        if self.axes:
+            coords.update({k: (k, v, {"units": UNITS[k]}) for k, v in self.axes.items()})
+        else:
+            coords["run"] = ("run", np.arange(self.runs))
+        for k, v in self.params.items():
+            if k in self.axes:
+                continue
+            if np.all(v == v.flat[0]):
+                attrs[k] = float(v.flat[0])
+            else:
+                coords[k] = (dims, v.reshape(self.shape), {"units": UNITS[k]})
+        data: Dict[str, Any] = {}
+        if self.metrics is not None:
+            data.update({m: (dims, self.metrics[m], {"units": UNITS[m]}) for m in METRICS})
+        if self.force is not None:
+            data["force"] = (dims + ("time",), self.force, {"units": "N"})
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
     def plot(self, metric: str = "overshoot_pct", ax: Any = None) -> Any:
         """A metric over the grid: a map for two swept parameters, a curve for one."""
         from .plot import sweep_map
@@ -151,13 +198,15 @@ def sweep(
     band: float = 0.02,
     grid: bool = True,
     threads: int = 0,
-    traces: bool = True,
+    traces: Union[bool, str] = True,
     metrics: bool = True,
     progress: Optional[bool] = None,
     callback: Optional[Callable[[int, int], object]] = None,
     interval: float = 0.1,
     out: Optional[npt.NDArray[np.floating[Any]]] = None,
     dtype: npt.DTypeLike = None,
+    client: Any = None,
+    chunk_runs: Optional[int] = None,
 ) -> SweepResult:
     """Runs the force step of :func:`forcectl.step_response` over many parameter values.
 
@@ -182,8 +231,13 @@ def sweep(
         broadcast together (paired runs).
     threads : int
         Worker threads (0: one per core).
-    traces : bool
-        Keep every force trace (``runs × samples`` floats).
+    traces : bool or str
+        Keep every force trace (``runs × samples`` floats). With a
+        ``client``, ``"zarr://PATH"`` writes them chunk by chunk into a Zarr
+        array at PATH (a directory every worker can reach, replaced) instead
+        of sending them back, so a sweep larger than memory works; the
+        result's ``force`` is then a lazy ``dask.array`` over that store
+        (needs zarr and dask.array).
     metrics : bool
         Compute the step metrics of every run.
     progress : bool, optional
@@ -208,6 +262,17 @@ def sweep(
         relative 6e-8 and halves the memory the sweep writes (40 MB for
         10 000 runs of 1000 samples), which in most runs shortens a sweep
         into a fresh array.
+    client : dask.distributed.Client, optional
+        Run the sweep on this Dask cluster: the runs are cut into chunks of
+        ``chunk_runs``, each chunk runs the Rust sweep in a worker with at
+        most the worker's threads (and at most ``threads`` when it is not
+        0), and the result is the one the local sweep gives, bit for bit.
+        A chunk whose worker dies is run again; Ctrl-C cancels the chunks;
+        the dashboard shows the progress (``callback`` is called as chunks
+        finish). ``out`` cannot be given with it, nor (for now) a
+        ``SplitJoint`` plant, which does not pickle.
+    chunk_runs : int, optional
+        Runs per chunk on a cluster (default 4096).
 
     Returns
     -------
@@ -281,6 +346,43 @@ def sweep(
         if out.size % runs != 0 or out.size == 0:
             raise ValueError(f"sweep: `out` has {out.size} elements, must be {runs} runs × samples")
         out2 = out.reshape(runs, out.size // runs)
+    if client is not None:
+        if out is not None:
+            raise ValueError("sweep: `out` cannot be given with `client` (the traces come back from the workers)")
+        if isinstance(plant, SplitJoint):
+            raise TypeError("sweep: a SplitJoint plant cannot be sent to Dask workers yet; sweep it without `client`")
+        from . import _dask
+
+        chunk = _dask.DEFAULT_CHUNK_RUNS if chunk_runs is None else chunk_runs
+        zarr_path = None
+        if isinstance(traces, str):
+            if not traces.startswith("zarr://") or len(traces) == len("zarr://"):
+                raise ValueError(f"sweep: `traces` = {traces!r} must be True, False or 'zarr://PATH'")
+            zarr_path = traces[len("zarr://") :]
+            # The length of a run, from one run here; the store is made before the chunks start.
+            first = {k: v[:1] for k, v in flat.items()}
+            length = int(_forcectl.sweep_step(plant, duration=duration, traces=False, metrics=False, **first)["samples"])
+            if chunk >= 1:
+                _dask.create_zarr(zarr_path, runs, length, chunk, kind)
+        options = dict(duration=duration, band=band, traces=bool(traces), metrics=metrics, single=kind == np.float32)
+        raw = _dask.sweep_on(
+            client,
+            plant,
+            flat,
+            runs,
+            chunk_runs=chunk,
+            threads=threads,
+            options=options,
+            report=report if (bar is not None or callback is not None) else None,
+            zarr_path=zarr_path,
+        )
+        if zarr_path is not None:
+            import dask.array as da
+
+            raw["force"] = da.from_zarr(zarr_path)
+        return SweepResult({k: v for k, v in swept.items()} if grid else {}, shape, params, raw)
+    if isinstance(traces, str):
+        raise ValueError(f"sweep: `traces` = {traces!r} needs a `client` (a Dask cluster); locally use `out=`")
     raw = _forcectl.sweep_step(
         plant,
         duration=duration,
