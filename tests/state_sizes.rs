@@ -12,8 +12,8 @@ use forcectl::adapt::Adaptive;
 use forcectl::filter::{LowPass, StateVariableFilter};
 use forcectl::{
     AdaptiveGain, AxisLink, BiasCalibration, Conditioner, CrossCheck, DelayLine, ForceController, Guard, IncrementalPi,
-    Interpolator, Limiter, OuterLaw, PhaseMachine, Scalar, Selection, StiffnessEstimator, TickMonitor, ToolGravity,
-    ToolIdentification,
+    Interpolator, Limiter, OuterLaw, PhaseMachine, Scalar, Selection, StiffnessEstimator, TaskController, TickMonitor,
+    ToolGravity, ToolIdentification,
 };
 
 /// Capacity of the main → axis exchange in the table (set-points in flight).
@@ -46,6 +46,14 @@ fn sizes<T: Scalar, const N: usize>() -> Vec<(&'static str, usize)> {
         (
             "`ForceController<Adaptive<IncrementalPi>>` (M = N)",
             size_of::<ForceController<T, Adaptive<T, IncrementalPi<T, N>, N>, N, N>>(),
+        ),
+        (
+            "`TaskController<Adaptive<OuterLaw>>` (M = N)",
+            size_of::<TaskController<T, Adaptive<T, OuterLaw<T, N>, N>, N, N>>(),
+        ),
+        (
+            "`TaskController<Adaptive<IncrementalPi>>` (M = N)",
+            size_of::<TaskController<T, Adaptive<T, IncrementalPi<T, N>, N>, N, N>>(),
         ),
         ("`BiasCalibration` (M = N)", size_of::<BiasCalibration<T, N>>()),
         ("`ToolGravity` (no N)", size_of::<ToolGravity<T>>()),
