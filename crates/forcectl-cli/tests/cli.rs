@@ -77,13 +77,13 @@ fn reproduce_writes_the_table_and_the_files() {
     assert!(o.status.success(), "{}", stderr(&o));
     let table = stdout(&o);
     assert!(table.starts_with("claim"), "{table}");
-    assert!(table.contains("PASS") && table.contains("DIFFERS: 1.70x the printed gain"), "{table}");
+    assert!(table.contains("PASS") && table.contains("DIFFERS: 1.700x the printed gain"), "{table}");
     let progress = stderr(&o);
-    assert!(progress.contains("[1/13] seed1.fig2-root-locus") && progress.contains("[13/13] seed2."), "{progress}");
+    assert!(progress.contains("[1/11] nz94.fig2-root-locus") && progress.contains("[11/11] pu20."), "{progress}");
     assert_eq!(entries(dir.path()), ["repro"], "nothing but the output folder");
     assert_eq!(entries(&out), ["claims.csv", "claims.md", "figures", "logs", "tables", "traces"]);
     let csv = fs::read_to_string(out.join("claims.csv")).unwrap();
-    assert!(csv.starts_with("id,claim,paper,ours,verdict,reason\n"));
+    assert!(csv.starts_with("id,claim,paper,criterion,ours,verdict,reason\n"));
     // One line per table row.
     let rows = csv.lines().count() - 1;
     assert_eq!(fs::read_to_string(out.join("claims.md")).unwrap().lines().count(), rows + 2);

@@ -2,11 +2,17 @@
 //!
 //! A claim is one function: it runs its scenarios, writes its artifacts
 //! (plots, traces, logs) through the [`Context`] it is given, and returns
-//! the rows of the table. Each paper has a module with its list of claims
-//! ([`seed1::CLAIMS`]); [`registry`] chains the lists, so a new paper's
-//! claims are added by a module and one line here, without touching the
-//! others.
+//! the rows of the table. Each row carries the paper's words with their
+//! location, the criterion derived from them, our figure and the verdict;
+//! the verdict is computed by a judging function of the claim's module
+//! from measured values, so that the tests (`can_fail`) can run the same
+//! function on a variant with the mechanism of the claim switched off and
+//! see the verdict change. Each paper has a module with its list of claims
+//! ([`seed1::CLAIMS`]: Nemec & Zlajpah 1994, [`seed2::CLAIMS`]:
+//! Pérez-Ubeda et al. 2020); [`registry`] chains the lists.
 
+#[cfg(test)]
+mod can_fail;
 pub(crate) mod seed1;
 pub(crate) mod seed2;
 
@@ -20,7 +26,7 @@ use crate::error::CliError;
 
 /// One claim of a paper.
 pub(crate) struct Claim {
-    /// Stable identifier, `seed<k>.<what>`.
+    /// Stable identifier, `<paper>.<what>`.
     pub(crate) id: &'static str,
     /// What it checks, for the progress line.
     pub(crate) title: &'static str,
@@ -64,8 +70,10 @@ pub(crate) struct Row {
     pub(crate) id: &'static str,
     /// What is claimed.
     pub(crate) claim: String,
-    /// The paper's figure.
+    /// The paper's words or figure, with their location.
     pub(crate) paper: String,
+    /// The pass criterion derived from them.
+    pub(crate) criterion: String,
     /// Ours.
     pub(crate) ours: String,
     /// The verdict.
@@ -77,10 +85,11 @@ impl Row {
         id: &'static str,
         claim: impl Into<String>,
         paper: impl Into<String>,
+        criterion: impl Into<String>,
         ours: impl Into<String>,
         verdict: Verdict,
     ) -> Self {
-        Self { id, claim: claim.into(), paper: paper.into(), ours: ours.into(), verdict }
+        Self { id, claim: claim.into(), paper: paper.into(), criterion: criterion.into(), ours: ours.into(), verdict }
     }
 }
 
@@ -128,8 +137,9 @@ fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
 }
 
-/// Column widths of the plain-text table (claim, paper, ours, verdict).
-const WIDTHS: [usize; 4] = [36, 24, 46, 46];
+/// Column widths of the plain-text table (claim, paper, criterion, ours,
+/// verdict).
+const WIDTHS: [usize; 5] = [30, 34, 34, 40, 34];
 
 /// `text` broken into lines of at most `width` characters at spaces (a
 /// longer word gets a line of its own).
@@ -153,51 +163,58 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
 /// line between claims.
 pub(crate) fn table_text(rows: &[Row]) -> String {
     let mut s = String::new();
-    let emit = |s: &mut String, cells: [&str; 4]| {
+    let emit = |s: &mut String, cells: [&str; 5]| {
         let wrapped: Vec<Vec<String>> = cells.iter().zip(WIDTHS).map(|(c, w)| wrap(c, w)).collect();
         let n = wrapped.iter().map(Vec::len).max().unwrap_or(1);
         for k in 0..n {
-            let cell = |i: usize| wrapped[i].get(k).map_or("", String::as_str);
-            let line = format!(
-                "{:<w0$}  {:<w1$}  {:<w2$}  {}",
-                cell(0),
-                cell(1),
-                cell(2),
-                cell(3),
-                w0 = WIDTHS[0],
-                w1 = WIDTHS[1],
-                w2 = WIDTHS[2]
-            );
+            let mut line = String::new();
+            for (i, w) in WIDTHS.iter().enumerate() {
+                let cell = wrapped[i].get(k).map_or("", String::as_str);
+                let _ = write!(line, "{cell:<w$}  ");
+            }
             let _ = writeln!(s, "{}", line.trim_end());
         }
     };
-    emit(&mut s, ["claim", "paper", "ours", "verdict"]);
-    let _ = writeln!(s, "{}", "=".repeat(WIDTHS.iter().sum::<usize>() + 6));
+    emit(&mut s, ["claim", "paper (location)", "criterion", "ours", "verdict"]);
+    let _ = writeln!(s, "{}", "=".repeat(WIDTHS.iter().sum::<usize>() + 8));
     let mut last = "";
     for r in rows {
         if !last.is_empty() && last != r.id {
             s.push('\n');
         }
         last = r.id;
-        emit(&mut s, [&r.claim, &r.paper, &r.ours, &r.verdict.text()]);
+        emit(&mut s, [&r.claim, &r.paper, &r.criterion, &r.ours, &r.verdict.text()]);
     }
     s
+}
+
+/// `PASS` and `DIFFERS` counts of `rows`.
+pub(crate) fn counts(rows: &[Row]) -> (usize, usize) {
+    let pass = rows.iter().filter(|r| r.verdict == Verdict::Pass).count();
+    (pass, rows.len() - pass)
 }
 
 /// The table as Markdown.
 pub(crate) fn table_markdown(rows: &[Row]) -> String {
     let esc = |s: &str| s.replace('|', "\\|");
-    let mut s = String::from("| claim | paper | ours | verdict |\n|---|---|---|---|\n");
+    let mut s = String::from("| claim | paper (location) | criterion | ours | verdict |\n|---|---|---|---|---|\n");
     for r in rows {
-        let _ =
-            writeln!(s, "| {} | {} | {} | {} |", esc(&r.claim), esc(&r.paper), esc(&r.ours), esc(&r.verdict.text()));
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            esc(&r.claim),
+            esc(&r.paper),
+            esc(&r.criterion),
+            esc(&r.ours),
+            esc(&r.verdict.text())
+        );
     }
     s
 }
 
-/// The table as CSV: `id,claim,paper,ours,verdict,reason`.
+/// The table as CSV: `id,claim,paper,criterion,ours,verdict,reason`.
 pub(crate) fn table_csv(rows: &[Row]) -> String {
-    let mut s = String::from("id,claim,paper,ours,verdict,reason\n");
+    let mut s = String::from("id,claim,paper,criterion,ours,verdict,reason\n");
     for r in rows {
         let (v, why) = match &r.verdict {
             Verdict::Pass => ("PASS", ""),
@@ -205,10 +222,11 @@ pub(crate) fn table_csv(rows: &[Row]) -> String {
         };
         let _ = writeln!(
             s,
-            "{},{},{},{},{v},{}",
+            "{},{},{},{},{},{v},{}",
             r.id,
             csv_field(&r.claim),
             csv_field(&r.paper),
+            csv_field(&r.criterion),
             csv_field(&r.ours),
             csv_field(why)
         );

@@ -1,58 +1,63 @@
-//! Seed 1's claims (Nemec & Zlajpah 1994): the root locus of Fig. 2, the
-//! 20 ms delay of §3, the critical gain in the time domain, and fixed
-//! against adaptive gain when the stiffness rises (Fig. 5, 6), falls, or
-//! ranges over 0.1–10 times nominal (§2.3).
+//! The claims of Nemec & Zlajpah 1994: the root-locus design of §2.1
+//! (Fig. 2), the 20 ms delay of §3, fixed against adaptive gain when the
+//! stiffness rises (Fig. 5, 6) or falls (§2.3), the multi-joint case of §2.2
+//! and the deburring task of §4 (Fig. 8, 9).
+//!
+//! Every verdict is computed by a `judge_*` function from measured values;
+//! the `measure_*` functions take the parameters a variant changes (the
+//! stiffness, the PI zero, the delay, the rise, the gain mode, the
+//! program), so that `can_fail` runs them with the mechanism of the claim
+//! switched off.
 
 use forcectl::timing::{KnotVelocity, TimingConfig};
+use forcectl_cli::program::cells::{DeburrRun, Fig9};
 use forcectl_log::{Axes, ControllerSample, Event, ForceSample, JointSample, LogWriter};
-use forcectl_sim::design::ForceLoop;
+use forcectl_sim::design::{DiscreteTf, ForceLoop, ForcePath, joint_loop_tf};
 use forcectl_sim::plant::{JointParams, TfPlant};
-use forcectl_sim::scenario::critical::{CriticalCheck, bounce_threshold, critical_check};
-use forcectl_sim::scenario::delay::measure_delay;
+use forcectl_sim::scenario::critical::bounce_threshold;
+use forcectl_sim::scenario::deburr::DeburrConfig;
+use forcectl_sim::scenario::delay::{DelayMeasurement, measure_delay};
 use forcectl_sim::scenario::stiffness::{
-    CHANGE_AT_NS, Experiment, FALL_FACTOR, HELD_FORCE, RISE_FACTOR, SWEEP_FACTORS, TEST_FORCE, XI,
+    CHANGE_AT_NS, ChangeOutcome, Experiment, FALL_FACTOR, HELD_FORCE, RISE_FACTOR, TEST_FORCE, XI,
 };
-use forcectl_sim::scenario::{AdaptiveResult, NOMINAL_STIFFNESS, RiseOutcome, Seed1Plant, design_tf};
+use forcectl_sim::scenario::{AdaptiveResult, GainMode, NOMINAL_STIFFNESS, RiseOutcome, Seed1Plant};
+use forcectl_sim::sensor::ForceSensorConfig;
 
 use super::{Claim, Context, Row, Verdict};
 use crate::commands::sig;
 use crate::error::CliError;
-use crate::locus::{locus, summarize};
+use crate::locus::{DesignSummary, locus, summarize};
 use crate::plot::{ADAPTIVE, FIXED, Panel, REFERENCE, Series, TRUTH, root_locus_svg, time_series_svg};
 
-/// Seed 1's PI zero (§2.1 table).
-const PAPER_XI: f64 = 0.997;
-/// Seed 1's critical gain, rad/N (§2.1).
+/// The paper's PI zero (§2.1 table).
+pub(crate) const PAPER_XI: f64 = 0.997;
+/// The paper's critical gain, rad/N (§2.1).
 const PAPER_CRITICAL: f64 = 0.132;
-/// Seed 1's gain for ζ = 0.5, rad/N (§2.1).
+/// The paper's gain for ζ = 0.5, rad/N (§2.1).
 const PAPER_DESIGN: f64 = 0.06;
+/// The paper's loop delay, s (§3).
+const PAPER_DELAY_NS: u64 = 20_000_000;
 
 /// The claims, in the order of the table.
-pub(crate) const CLAIMS: [Claim; 9] = [
+pub(crate) const CLAIMS: [Claim; 7] = [
+    Claim { id: "nz94.fig2-root-locus", title: "root-locus design of the force loop (§2.1, Fig. 2)", run: root_locus },
+    Claim { id: "nz94.s3-delay", title: "delay of the split timing (§3)", run: delay },
     Claim {
-        id: "seed1.fig2-root-locus", title: "root-locus design of the force loop (§2.1, Fig. 2)", run: root_locus
-    },
-    Claim { id: "seed1.s3-delay", title: "effective delay of the split timing (§3)", run: delay },
-    Claim { id: "seed1.fig2-time-domain", title: "critical gain in the time domain", run: time_domain },
-    Claim {
-        id: "seed1.fig5-stiffness-rise",
+        id: "nz94.fig5-stiffness-rise",
         title: "fixed vs adaptive gain after a stiffness rise (Fig. 5)",
         run: rise,
     },
-    Claim { id: "seed1.fig6-estimated-gain", title: "estimated gain after the rise (Fig. 6)", run: estimated_gain },
-    Claim {
-        id: "seed1.s2.3-stiffness-fall", title: "fixed vs adaptive gain after a stiffness fall (§2.3)", run: fall
-    },
-    Claim { id: "seed1.s2.3-sweep", title: "stiffness sweep 0.1x-10x (§2.3)", run: sweep },
-    Claim { id: "seed1.s2.2-multi-joint", title: "multi-joint loop vs single-joint design (§2.2)", run: multi_joint },
-    Claim { id: "seed1.fig9-deburring", title: "deburring with Fig. 8's program (§4, Fig. 9)", run: deburring },
+    Claim { id: "nz94.fig6-estimated-gain", title: "estimated gain after the rise (Fig. 6)", run: estimated_gain },
+    Claim { id: "nz94.s2.3-stiffness-fall", title: "fixed vs adaptive gain after a stiffness fall (§2.3)", run: fall },
+    Claim { id: "nz94.s2.2-multi-joint", title: "multi-joint loop vs single-joint design (§2.2)", run: multi_joint },
+    Claim { id: "nz94.fig9-deburring", title: "deburring with Fig. 8's program (§3, §4, Fig. 9)", run: deburring },
 ];
 
 /// Results shared between claims (the rise runs feed Fig. 5 and Fig. 6).
 #[derive(Default)]
 pub(crate) struct Cache {
     experiments: Vec<(Seed1Plant, u64, Experiment)>,
-    rises: Vec<(Seed1Plant, RiseOutcome)>,
+    rises: Vec<(Seed1Plant, u64, RiseOutcome)>,
     /// Bounce threshold of the split-timing joint at ξ = 0.997, over K_crit.
     joint_threshold: Option<Option<f64>>,
 }
@@ -76,12 +81,13 @@ fn experiment(ctx: &mut Context, plant: Seed1Plant, xi: f64) -> Result<Experimen
     Ok(e)
 }
 
-fn rise_outcome(ctx: &mut Context, plant: Seed1Plant) -> Result<RiseOutcome, CliError> {
-    if let Some((_, r)) = ctx.cache.rises.iter().find(|(p, _)| *p == plant) {
+fn rise_outcome(ctx: &mut Context, plant: Seed1Plant, xi: f64) -> Result<RiseOutcome, CliError> {
+    let key = xi.to_bits();
+    if let Some((_, _, r)) = ctx.cache.rises.iter().find(|(p, k, _)| *p == plant && *k == key) {
         return Ok(r.clone());
     }
-    let r = experiment(ctx, plant, XI)?.rise()?;
-    ctx.cache.rises.push((plant, r.clone()));
+    let r = experiment(ctx, plant, xi)?.rise()?;
+    ctx.cache.rises.push((plant, key, r.clone()));
     Ok(r)
 }
 
@@ -100,175 +106,234 @@ fn pct(x: f64) -> String {
 // ---------------------------------------------------------------------------
 // Fig. 2: the root locus.
 
+/// Relative tolerance of a printed gain: half a unit of its last digit,
+/// plus how far the 4-decimal rounding of the printed `G(z)` can move it
+/// (the worst case, each coefficient moved by half a unit of its last
+/// printed digit, summed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Tolerance {
+    /// Of the critical gain 0.132.
+    pub(crate) critical: f64,
+    /// Of the ζ = 0.5 gain 0.06.
+    pub(crate) design: f64,
+}
+
+/// Half a unit of the last printed digit of a coefficient of the printed
+/// `G(z)`, e.g. 5e-5 for 0.0221 or 1.4488, 5e-6 for 0.00007.
+fn half_unit(c: f64) -> f64 {
+    // Printed to 4 decimals, or to the first significant digit below 1e-4.
+    if c == 0.0 || c == 1.0 {
+        0.0
+    } else if c.abs() >= 1e-4 {
+        5e-5
+    } else {
+        5e-6
+    }
+}
+
+/// The [`Tolerance`] of the paper's gains, from the printed `G(z)`.
+pub(crate) fn tolerance() -> Result<Tolerance, CliError> {
+    let tf = TfPlant::seed1().tf();
+    let base = summarize(&ForceLoop::new(tf.clone(), NOMINAL_STIFFNESS, PAPER_XI)?, 0.5)?;
+    let (mut dc, mut dd) = (0.0, 0.0);
+    for which in 0..tf.num.len() + tf.den.len() {
+        let mut t = tf.clone();
+        let c = if which < tf.num.len() { &mut t.num[which] } else { &mut t.den[which - tf.num.len()] };
+        let h = half_unit(*c);
+        if h == 0.0 {
+            continue;
+        }
+        *c += h;
+        let s = summarize(&ForceLoop::new(t, NOMINAL_STIFFNESS, PAPER_XI)?, 0.5)?;
+        dc += (s.critical / base.critical - 1.0).abs();
+        dd += (s.design / base.design - 1.0).abs();
+    }
+    Ok(Tolerance { critical: 0.0005 / PAPER_CRITICAL + dc, design: 0.005 / PAPER_DESIGN + dd })
+}
+
+/// The design of one plant: its root-locus numbers.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct LocusClaim {
+    /// What it was run on.
+    pub(crate) what: String,
+    /// The critical and ζ = 0.5 gains.
+    pub(crate) summary: DesignSummary,
+    /// The loop.
+    pub(crate) lp: ForceLoop,
+}
+
+/// The root-locus design of `tf` at `k_se`, `xi`.
+pub(crate) fn measure_locus(what: &str, tf: DiscreteTf, k_se: f64, xi: f64) -> Result<LocusClaim, CliError> {
+    let lp = ForceLoop::new(tf, k_se, xi)?;
+    Ok(LocusClaim { what: what.into(), summary: summarize(&lp, 0.5)?, lp })
+}
+
+/// §2.1: "The gain K_f where system becomes unstable is 0.132 rad/N".
+pub(crate) fn judge_critical(c: &LocusClaim, tol: &Tolerance) -> Verdict {
+    let f = c.summary.critical / PAPER_CRITICAL;
+    Verdict::check((f - 1.0).abs() <= tol.critical, format!("{f:.3}x the printed gain"))
+}
+
+/// §2.1: "suitable gain at dominant damping factor ζ = 0.5 is 0.06 rad/N".
+pub(crate) fn judge_design(c: &LocusClaim, tol: &Tolerance) -> Verdict {
+    let f = c.summary.design / PAPER_DESIGN;
+    Verdict::check((f - 1.0).abs() <= tol.design, format!("{f:.3}x the printed gain"))
+}
+
+/// The ratio the two printed gains imply, 0.132/0.06 with both roundings.
+pub(crate) fn ratio_range(tol: &Tolerance) -> (f64, f64) {
+    let r = PAPER_CRITICAL / PAPER_DESIGN;
+    (r * (1.0 - tol.critical) / (1.0 + tol.design), r * (1.0 + tol.critical) / (1.0 - tol.design))
+}
+
+/// The ratio of the two gains, which does not depend on `K_se`.
+pub(crate) fn judge_ratio(c: &LocusClaim, tol: &Tolerance) -> Verdict {
+    let (lo, hi) = ratio_range(tol);
+    let r = c.summary.ratio();
+    Verdict::check((lo..=hi).contains(&r), format!("{r:.2}, outside {lo:.2}-{hi:.2}"))
+}
+
+/// The joint model of eq. 5–8 with the tracking feed-forward, seen through
+/// the anti-alias filter and a loop delay of `delay_ns`.
+pub(crate) fn joint_tf(params: &JointParams, delay_ns: u64) -> Result<DiscreteTf, CliError> {
+    Ok(joint_loop_tf(params, &ForcePath { delay_ns, ..ForcePath::seed1() })?)
+}
+
 fn root_locus(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    let id = "seed1.fig2-root-locus";
+    let id = "nz94.fig2-root-locus";
+    let tol = tolerance()?;
+    let (lo, hi) = ratio_range(&tol);
     let mut rows = Vec::new();
-    let printed = ForceLoop::new(TfPlant::seed1().tf(), NOMINAL_STIFFNESS, PAPER_XI)?;
-    let s = summarize(&printed, 0.5)?;
-    let l = locus(&printed, &s)?;
+    let printed = measure_locus("printed G(z), K_se = 350 N/rad", TfPlant::seed1().tf(), NOMINAL_STIFFNESS, PAPER_XI)?;
+    let l = locus(&printed.lp, &printed.summary)?;
     ctx.write(
         "figures/fig2_root_locus_printed.svg",
         root_locus_svg(&l, "Fig. 2: root locus, printed G(z), K_se = 350 N/rad, xi = 0.997", 0.5)?.as_bytes(),
     )?;
     ctx.write("traces/fig2_root_locus_printed.csv", l.to_csv().as_bytes())?;
-    let k_se_paper = NOMINAL_STIFFNESS * s.critical / PAPER_CRITICAL;
-    let f = s.critical / PAPER_CRITICAL;
-    rows.push(Row::new(
-        id,
-        "critical gain, printed G(z), K_se = 350 N/rad, xi = 0.997",
-        "0.132 rad/N",
-        format!("{} rad/N (pole at z = {:.3})", sig(s.critical, 4), s.critical_pole.re),
-        Verdict::check(
-            (f - 1.0).abs() < 0.05,
-            format!("{f:.2}x the printed gain; the printed G(z) needs K_se = {k_se_paper:.0} N/rad for 0.132"),
-        ),
-    ));
-    let fz = s.design / PAPER_DESIGN;
-    rows.push(Row::new(
-        id,
-        "gain for zeta = 0.5, printed G(z)",
-        "0.06 rad/N",
-        format!("{} rad/N", sig(s.design, 4)),
-        Verdict::check(
-            (fz - 1.0).abs() < 0.09,
-            format!("{fz:.2}x the printed gain, the same factor as the critical gain (K_se = 595 gives 0.0586)"),
-        ),
-    ));
-    // The printed 0.06 has one significant digit: 0.055–0.065.
-    let (lo, hi) = (PAPER_CRITICAL / 0.065, PAPER_CRITICAL / 0.055);
-    rows.push(Row::new(
-        id,
-        "critical / zeta = 0.5 gain ratio, printed G(z)",
-        "2.2",
-        sig(s.ratio(), 3),
-        Verdict::check(
-            s.ratio() >= lo && s.ratio() <= hi,
-            format!("outside {lo:.2}-{hi:.2}, the rounding of the printed 0.06"),
-        ),
-    ));
-
-    let plant = Seed1Plant::Joint.step_plant();
-    let joint = ForceLoop::new(design_tf(&plant, NOMINAL_STIFFNESS)?, NOMINAL_STIFFNESS, PAPER_XI)?;
-    let sj = summarize(&joint, 0.5)?;
-    let lj = locus(&joint, &sj)?;
+    let ideal = Seed1Plant::joint_params();
+    let joint20 = measure_locus(
+        "joint model of eq. 5-8 (K_ff = K_t/n, a/(s+a), ZOH), §3's 20 ms delay",
+        joint_tf(&ideal, PAPER_DELAY_NS)?,
+        NOMINAL_STIFFNESS,
+        PAPER_XI,
+    )?;
+    let lj = locus(&joint20.lp, &joint20.summary)?;
     ctx.write(
         "figures/fig2_root_locus_joint.svg",
         root_locus_svg(&lj, "Fig. 2 on the joint model (K_ff = K_t/n, a/(s+a), 20 ms), xi = 0.997", 0.5)?.as_bytes(),
     )?;
     ctx.write("traces/fig2_root_locus_joint.csv", lj.to_csv().as_bytes())?;
-    rows.push(Row::new(
-        id,
-        "critical gain, joint model (K_ff = K_t/n, a/(s+a), ZOH, 20 ms)",
-        "0.132 rad/N",
-        format!("{} rad/N; zeta = 0.5 at {}", sig(sj.critical, 4), sig(sj.design, 4)),
-        Verdict::check(
-            false,
-            format!(
-                "{:.0}x below the paper's 0.132: the table's joint has DC gain 1, the printed G(z) 0.046",
-                PAPER_CRITICAL / sj.critical
-            ),
-        ),
-    ));
-    rows.push(Row::new(
-        id,
-        "critical / zeta = 0.5 gain ratio, joint model",
-        "2.2",
-        sig(sj.ratio(), 3),
-        Verdict::check(
-            sj.ratio() >= lo && sj.ratio() <= hi,
-            "the 20 ms delay and the joint's own lag are not in the printed G(z)",
-        ),
-    ));
-    let table = forcectl_sim::design::ForcePath::seed1();
-    let g15900 = forcectl_sim::design::joint_loop_tf(&JointParams::seed1(), &table)?;
-    let st = summarize(&ForceLoop::new(g15900, NOMINAL_STIFFNESS, PAPER_XI)?, 0.5)?;
-    rows.push(Row::new(
-        id,
-        "critical gain, joint model with the table's K_v = 15900 as feed-forward",
-        "0.132 rad/N",
-        format!("{} rad/N", sig(st.critical, 3)),
-        Verdict::check(false, "15900 makes G1 = 1 + 11.2 s: the joint runs far ahead of its command"),
-    ));
-    Ok(rows)
-}
-
-// ---------------------------------------------------------------------------
-// §3: the delay of the split timing.
-
-fn delay(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    let id = "seed1.s3-delay";
-    let m = measure_delay(TimingConfig::default(), KnotVelocity::Backward1)?;
-    ctx.trace("traces/delay_step.csv", &m.trace)?;
-    let (lo, hi) = m.step_range_ns();
-    let axis = m.timing.axis_period_ns;
-    let ok = lo >= m.nominal_ns && hi < m.nominal_ns + axis && (m.ramp_lag_ns - m.nominal_ns as f64).abs() < 1e3;
-    Ok(vec![Row::new(
-        id,
-        "force-loop delay of the split timing (10 ms main, 1.6 ms axis CPU, cubic interpolation)",
-        "20 ms",
-        format!(
-            "set-point step reached {:.1}-{:.1} ms later at the axis ticks ({} phases); ramp lag {:.3} ms",
-            lo as f64 * 1e-6,
-            hi as f64 * 1e-6,
-            m.steps.len(),
-            m.ramp_lag_ns * 1e-6
-        ),
-        Verdict::check(ok, "not within one 1.6 ms axis tick of 20 ms"),
-    )])
-}
-
-// ---------------------------------------------------------------------------
-// The critical gain in the time domain.
-
-fn check_text(c: &CriticalCheck) -> String {
-    format!(
-        "oscillation {:.1} -> {:.1} N, {} contact losses in the last second",
-        c.early_amplitude, c.late_amplitude, c.late_losses
-    )
-}
-
-fn time_domain(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    let id = "seed1.fig2-time-domain";
-    let mut rows = Vec::new();
-    for plant in Seed1Plant::ALL {
-        let below = critical_check(plant, PAPER_XI, 0.98)?;
-        let above = critical_check(plant, PAPER_XI, 1.1)?;
-        ctx.trace(&format!("traces/critical_{}_0.98.csv", tag(plant)), &below.result.trace)?;
-        ctx.trace(&format!("traces/critical_{}_1.10.csv", tag(plant)), &above.result.trace)?;
+    let joint10 = measure_locus(
+        "joint model, the one sample of delay §2.1 states",
+        joint_tf(&ideal, 10_000_000)?,
+        NOMINAL_STIFFNESS,
+        PAPER_XI,
+    )?;
+    let table = measure_locus(
+        "joint model with the table's K_v = 15900 as feed-forward, one sample of delay",
+        joint_tf(&JointParams::seed1(), 10_000_000)?,
+        NOMINAL_STIFFNESS,
+        PAPER_XI,
+    )?;
+    let crit_text = format!("|K_crit/0.132 - 1| <= {:.2} %", 100.0 * tol.critical);
+    let paper_crit = "\"The gain K_f where system becomes unstable is 0.132 rad/N\" (§2.1, for the printed G(z), K_se = 350, xi = 0.997)";
+    for c in [&printed, &joint20, &joint10, &table] {
         rows.push(Row::new(
             id,
-            format!(
-                "{}: 70 N step at 0.98 K_crit ({} rad/N), xi = 0.997",
-                plant.name(),
-                sig(0.98 * below.critical_gain, 4)
-            ),
-            "stable below K_crit",
-            check_text(&below),
-            Verdict::check(below.bounded(), "the oscillation does not decay"),
+            format!("critical gain, {}", c.what),
+            paper_crit,
+            crit_text.clone(),
+            format!("{} rad/N (pole at z = {:.3})", sig(c.summary.critical, 4), c.summary.critical_pole.re),
+            judge_critical(c, &tol),
         ));
-        let why = if above.bounces() {
-            String::new()
-        } else {
-            let t = match plant {
-                Seed1Plant::Joint => joint_threshold(ctx)?,
-                Seed1Plant::Printed => bounce_threshold(plant, PAPER_XI, 1.0, 2.0, 0.02)?,
-            };
-            let at = t.map_or("above 2".to_string(), |t| format!("from {t:.2}"));
-            format!("bounces only {at} K_crit: the cubic interpolation lags less than the design model's hold + z^-2")
-        };
+    }
+    rows.push(Row::new(
+        id,
+        format!("gain for zeta = 0.5, {}", printed.what),
+        "\"suitable gain at dominant damping factor zeta = 0.5 is 0.06 rad/N\" (§2.1)",
+        format!("|K/0.06 - 1| <= {:.1} % (one significant digit, and the G(z) rounding)", 100.0 * tol.design),
+        format!("{} rad/N", sig(printed.summary.design, 4)),
+        judge_design(&printed, &tol),
+    ));
+    for c in [&printed, &joint20, &joint10] {
         rows.push(Row::new(
             id,
-            format!("{}: 70 N step at 1.1 K_crit", plant.name()),
-            "unstable above K_crit",
-            check_text(&above),
-            Verdict::check(above.bounces(), why),
+            format!("critical / zeta = 0.5 gain ratio (independent of K_se), {}", c.what),
+            "0.132 and 0.06 rad/N (§2.1): 2.2",
+            format!("{lo:.2}-{hi:.2}, the two printed gains with their roundings"),
+            sig(c.summary.ratio(), 3),
+            judge_ratio(c, &tol),
         ));
     }
     Ok(rows)
 }
 
 // ---------------------------------------------------------------------------
+// §3: the delay of the split timing.
+
+/// §3: "a delay of 0.02 s appears in the force feedback loop". The axis CPU
+/// samples every 1.6 ms, so a set-point step is seen at the first axis
+/// tick at or after its instant: 20 ms up to one axis period later.
+pub(crate) fn judge_delay(m: &DelayMeasurement) -> Verdict {
+    let (lo, hi) = m.step_range_ns();
+    let axis = m.timing.axis_period_ns;
+    let ramp_ok = (m.ramp_lag_ns - PAPER_DELAY_NS as f64).abs() < 1e3;
+    Verdict::check(
+        lo >= PAPER_DELAY_NS && hi < PAPER_DELAY_NS + axis && ramp_ok,
+        format!("not within one axis tick of 20 ms (ramp lag {:.1} ms)", m.ramp_lag_ns * 1e-6),
+    )
+}
+
+fn delay(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
+    let id = "nz94.s3-delay";
+    let m = measure_delay(TimingConfig::default(), KnotVelocity::Backward1)?;
+    ctx.trace("traces/delay_step.csv", &m.trace)?;
+    let (lo, hi) = m.step_range_ns();
+    Ok(vec![Row::new(
+        id,
+        "loop delay of the split timing (10 ms main CPU, one tick of exchange, 1.6 ms axis CPU, cubic interpolation)",
+        "\"Due to the interpolation algorithm and data exchange between the main and the axis CPU a delay of 0.02 s appears in the force feedback loop\" (§3)",
+        "a set-point step reached 20.0 ms to one 1.6 ms axis tick later; a ramp followed 20.0 ms late",
+        format!(
+            "step reached {:.1}-{:.1} ms later ({} phases); ramp lag {:.3} ms",
+            lo as f64 * 1e-6,
+            hi as f64 * 1e-6,
+            m.steps.len(),
+            m.ramp_lag_ns * 1e-6
+        ),
+        judge_delay(&m),
+    )])
+}
+
+// ---------------------------------------------------------------------------
 // Fig. 5 and 6: the stiffness rise.
+
+/// Fig. 5: "the non-adaptive controller starts to bounce when environment
+/// stiffness increases and goes to a limit cycle": contact lost in each
+/// second after the rise.
+pub(crate) fn judge_fixed_bounces(r: &RiseOutcome) -> Verdict {
+    let lost: usize = r.fixed_losses_per_second.iter().sum();
+    Verdict::check(
+        r.fixed_losses_per_second.iter().all(|&n| n >= 1),
+        format!("{lost} contact losses in the 3 s after the rise, not one in each second"),
+    )
+}
+
+/// Fig. 5: "the adaptive controller quickly adjusts to the new environment
+/// stiffness": no contact loss after the rise, within ±5 % of the force
+/// within 1 s ("quickly": ours).
+pub(crate) fn judge_adaptive_settles(r: &RiseOutcome) -> Verdict {
+    let change_s = CHANGE_AT_NS as f64 * 1e-9;
+    let losses = r.adaptive.losses_in(change_s, f64::INFINITY);
+    Verdict::check(
+        r.adaptive_settle_s.is_some_and(|s| s <= 1.0) && losses == 0,
+        format!(
+            "{}; {losses} contact losses",
+            r.adaptive_settle_s.map_or("not within 5 % by the end".into(), |s| format!("within 5 % after {s:.2} s"))
+        ),
+    )
+}
 
 fn points(r: &AdaptiveResult, column: &str) -> Vec<(f64, f64)> {
     r.column("time_s").iter().copied().zip(r.column(column).iter().copied()).collect()
@@ -308,12 +373,11 @@ fn write_log(ctx: &mut Context, rel: &str, r: &AdaptiveResult, change: &str) -> 
         col("contact"),
     );
     let one = |v: f64| Axes::from_iter([v]);
-    let change_ns = CHANGE_AT_NS;
     let mut changed = false;
     let mut was_in_contact = false;
     for i in 0..t.len() {
         let ns = (t[i] * 1e9).round() as u64;
-        if !changed && ns >= change_ns {
+        if !changed && ns >= CHANGE_AT_NS {
             log.write_event(ns, &Event::message(change.to_string()))?;
             changed = true;
         }
@@ -346,95 +410,105 @@ fn write_log(ctx: &mut Context, rel: &str, r: &AdaptiveResult, change: &str) -> 
     Ok(())
 }
 
+const FIG5_FIXED: &str = "\"the non-adaptive controller starts to bounce when environment stiffness increases and goes to a limit cycle\" (§2.3, Fig. 5)";
+const FIG5_ADAPTIVE: &str =
+    "\"the adaptive controller quickly adjusts to the new environment stiffness\" (§2.3, Fig. 5)";
+const FIG5_FIXED_CRITERION: &str = "contact lost in each of the 3 s after the rise";
+const FIG5_ADAPTIVE_CRITERION: &str =
+    "no contact loss after the rise; within 5 % of 70 N within 1 s (\"quickly\": ours)";
+
+fn rise_rows(id: &'static str, r: &RiseOutcome, what: &str) -> [Row; 2] {
+    let per_s: Vec<String> = r.fixed_losses_per_second.iter().map(|n| n.to_string()).collect();
+    let change_s = CHANGE_AT_NS as f64 * 1e-9;
+    [
+        Row::new(
+            id,
+            format!("{what}: fixed K_f = {} rad/N", sig(r.design.gain, 4)),
+            FIG5_FIXED,
+            FIG5_FIXED_CRITERION,
+            format!("contact lost {} times in each second after the rise", per_s.join(", ")),
+            judge_fixed_bounces(r),
+        ),
+        Row::new(
+            id,
+            format!("{what}: adaptive gain"),
+            FIG5_ADAPTIVE,
+            FIG5_ADAPTIVE_CRITERION,
+            format!(
+                "{}; {} contact losses; {:.1} N at 5 s",
+                r.adaptive_settle_s.map_or("never within 5 % of 70 N".into(), |s| format!("within 5 % after {s:.2} s")),
+                r.adaptive.losses_in(change_s, f64::INFINITY),
+                r.adaptive.last("force_n")
+            ),
+            judge_adaptive_settles(r),
+        ),
+    ]
+}
+
 fn rise(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    let id = "seed1.fig5-stiffness-rise";
+    let id = "nz94.fig5-stiffness-rise";
     let mut rows = Vec::new();
     let (k0, k1) = (NOMINAL_STIFFNESS, NOMINAL_STIFFNESS * RISE_FACTOR);
-    for plant in Seed1Plant::ALL {
-        let r = rise_outcome(ctx, plant)?;
-        let t = tag(plant);
-        let title = format!("Fig. 5: {}, stiffness {k0} -> {k1} N/rad at 2 s (xi = {XI}, zeta = 0.5)", plant.name());
-        ctx.write(
-            &format!("figures/fig5_stiffness_rise_{t}.svg"),
-            time_series_svg(&title, &[force_panel(&r.fixed, &r.adaptive, None)])?.as_bytes(),
-        )?;
-        ctx.trace(&format!("traces/rise_{t}_fixed.csv"), &r.fixed.trace)?;
-        ctx.trace(&format!("traces/rise_{t}_adaptive.csv"), &r.adaptive.trace)?;
-        write_log(
-            ctx,
-            &format!("logs/rise_{t}_adaptive.mcap"),
-            &r.adaptive,
-            &format!("stiffness {k0} -> {k1} N/rad, force continuous"),
-        )?;
-        let per_s: Vec<String> = r.fixed_losses_per_second.iter().map(|n| n.to_string()).collect();
-        rows.push(Row::new(
-            id,
-            format!("{}: fixed K_f = {} rad/N after {k0} -> {k1} N/rad", plant.name(), sig(r.design.gain, 4)),
-            "bounces into a limit cycle",
-            format!("contact lost {} times in each second after the rise", per_s.join(", ")),
-            Verdict::check(r.fixed_losses_per_second.iter().all(|&n| n >= 1), "a second without contact loss"),
-        ));
-        let settle = r.adaptive_settle_s;
-        let losses = r.adaptive.contact_losses();
-        rows.push(Row::new(
-            id,
-            format!("{}: adaptive gain after the rise", plant.name()),
-            "settles",
-            match settle {
-                Some(s) => {
-                    format!("within 5 % of {HELD_FORCE} N from {s:.2} s after the rise; {losses} contact losses")
-                }
-                None => format!("not within 5 % of {HELD_FORCE} N by the end; {losses} contact losses"),
-            },
-            Verdict::check(settle.is_some_and(|s| s <= 1.0) && losses == 0, "not settled within 1 s, or contact lost"),
-        ));
+    for xi in [PAPER_XI, XI] {
+        for plant in Seed1Plant::ALL {
+            let r = rise_outcome(ctx, plant, xi)?;
+            let t = if xi == XI { tag(plant).to_string() } else { format!("xi0.997_{}", tag(plant)) };
+            let title =
+                format!("Fig. 5: {}, stiffness {k0} -> {k1} N/rad at 2 s (xi = {xi}, zeta = 0.5)", plant.name());
+            ctx.write(
+                &format!("figures/fig5_stiffness_rise_{t}.svg"),
+                time_series_svg(&title, &[force_panel(&r.fixed, &r.adaptive, None)])?.as_bytes(),
+            )?;
+            ctx.trace(&format!("traces/rise_{t}_fixed.csv"), &r.fixed.trace)?;
+            ctx.trace(&format!("traces/rise_{t}_adaptive.csv"), &r.adaptive.trace)?;
+            if xi == XI {
+                write_log(
+                    ctx,
+                    &format!("logs/rise_{t}_adaptive.mcap"),
+                    &r.adaptive,
+                    &format!("stiffness {k0} -> {k1} N/rad, force continuous"),
+                )?;
+            }
+            let whose = if xi == PAPER_XI { "paper's xi = 0.997" } else { "OUR xi = 0.8" };
+            rows.extend(rise_rows(id, &r, &format!("{}, {whose}, {k0} -> {k1} N/rad (x4: OURS)", plant.name())));
+        }
     }
-    // The same at the paper's xi = 0.997.
-    for plant in Seed1Plant::ALL {
-        let r = experiment(ctx, plant, PAPER_XI)?.rise()?;
-        let t = tag(plant);
-        ctx.trace(&format!("traces/rise_xi0.997_{t}_fixed.csv"), &r.fixed.trace)?;
-        ctx.trace(&format!("traces/rise_xi0.997_{t}_adaptive.csv"), &r.adaptive.trace)?;
-        let lost: usize = r.fixed_losses_per_second.iter().sum();
-        let ratio = r.design.critical_gain / r.design.gain;
-        let threshold = match plant {
-            Seed1Plant::Joint => joint_threshold(ctx)?.map_or(String::new(), |t| format!(" ({t:.2} K_crit)")),
-            Seed1Plant::Printed => String::new(),
-        };
-        rows.push(Row::new(
+    // What it takes to bounce at the paper's xi: the fixed loop passes its
+    // critical gain once the rise exceeds K_crit/K_design (the gain enters
+    // as K_f K_se), times where the split-timing joint really bounces.
+    let ex = experiment(ctx, Seed1Plant::Joint, PAPER_XI)?;
+    let threshold = joint_threshold(ctx)?;
+    if let Some(t) = threshold {
+        let need = t * ex.design.critical_gain / ex.design.gain;
+        let factor = (need * 2.0).ceil() / 2.0;
+        let r = ex.rise_with(factor, GainMode::Adaptive)?;
+        ctx.trace("traces/rise_xi0.997_joint_larger_fixed.csv", &r.fixed.trace)?;
+        rows.extend(rise_rows(
             id,
-            format!("{}, paper's xi = 0.997: fixed gain after the rise", plant.name()),
-            "bounces into a limit cycle",
-            format!("{lost} contact losses in the 3 s after the rise"),
-            Verdict::check(
-                r.fixed_losses_per_second.iter().all(|&n| n >= 1),
-                format!(
-                    "4x the design gain is {:.2} K_crit, below where the split-timing joint bounces{threshold}",
-                    RISE_FACTOR / ratio
-                ),
-            ),
-        ));
-        let end = r.adaptive.last("force_n");
-        rows.push(Row::new(
-            id,
-            format!("{}, paper's xi = 0.997: adaptive gain after the rise", plant.name()),
-            "settles",
-            format!("force {:.1} N of {HELD_FORCE} N at 5 s; {} contact losses", end, r.adaptive.contact_losses()),
-            Verdict::check(
-                r.adaptive_settle_s.is_some_and(|s| s <= 1.0),
-                "xi = 0.997 leaves an integral mode of tau ~ 7 s: no gain settles it within 1 s",
+            &r,
+            &format!(
+                "joint, split timing, paper's xi = 0.997, a x{factor} rise (OURS: bounces from x{need:.2} = {t:.2} K_crit \
+                 / K_design; the paper gives 4 N/mm, not the nominal)"
             ),
         ));
     }
     Ok(rows)
 }
 
+/// Fig. 6: "The adaptive controller estimates correct gain": the estimate
+/// at the end within 5 % of the new stiffness (ours: the paper prints no
+/// number).
+pub(crate) fn judge_estimate(adaptive: &AdaptiveResult, truth: f64) -> Verdict {
+    let err = adaptive.last("estimate_n_per_rad") / truth - 1.0;
+    Verdict::check(err.abs() < 0.05, format!("the estimate is {} off", pct(err)))
+}
+
 fn estimated_gain(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    let id = "seed1.fig6-estimated-gain";
+    let id = "nz94.fig6-estimated-gain";
     let mut rows = Vec::new();
     let truth = NOMINAL_STIFFNESS * RISE_FACTOR;
     for plant in Seed1Plant::ALL {
-        let r = rise_outcome(ctx, plant)?;
+        let r = rise_outcome(ctx, plant, XI)?;
         let a = &r.adaptive;
         let gains = Panel {
             y_label: "K_f (rad/N)".into(),
@@ -463,35 +537,46 @@ fn estimated_gain(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
             &format!("figures/fig6_estimated_gain_{}.svg", tag(plant)),
             time_series_svg(&title, &[gains, estimate])?.as_bytes(),
         )?;
-        // When the estimate enters ±5 % of the new stiffness for good.
-        let (t, k) = (a.column("time_s"), a.column("estimate_n_per_rad"));
-        let change_s = CHANGE_AT_NS as f64 * 1e-9;
-        let last_out = (0..t.len()).rev().find(|&i| (k[i] / truth - 1.0).abs() > 0.05);
-        let converged = last_out.and_then(|i| t.get(i + 1)).map(|&ti| ti - change_s);
         let k_end = a.last("estimate_n_per_rad");
-        let err = k_end / truth - 1.0;
         rows.push(Row::new(
             id,
-            format!("{}: estimated gain after {} -> {truth} N/rad", plant.name(), NOMINAL_STIFFNESS),
-            "estimates the correct gain",
             format!(
-                "K_f -> {} rad/N = K_0/K_se estimate; estimate {:.0} N/rad ({}), within 5 % {} s after the rise",
-                sig(a.last("gain_rad_per_n"), 4),
-                k_end,
-                pct(err),
-                converged.map_or("-".into(), |c| format!("{c:.2}"))
+                "{}: estimated stiffness after {} -> {truth} N/rad (OUR xi = 0.8)",
+                plant.name(),
+                NOMINAL_STIFFNESS
             ),
-            Verdict::check(err.abs() < 0.05, "the estimate is more than 5 % off"),
+            "\"The adaptive controller estimates correct gain and is stable\" (§2.3, Fig. 6, on the robot)",
+            "estimate at 5 s within 5 % of the true stiffness (5 %: ours)",
+            format!(
+                "estimate {:.0} N/rad ({}); K_f -> {} rad/N = K_0/estimate",
+                k_end,
+                pct(k_end / truth - 1.0),
+                sig(a.last("gain_rad_per_n"), 4)
+            ),
+            judge_estimate(&r.adaptive, truth),
         ));
     }
     Ok(rows)
 }
 
 // ---------------------------------------------------------------------------
-// §2.3: the stiffness fall and the sweep.
+// §2.3: the stiffness fall.
+
+/// §2.3: the response is too slow when the real stiffness is lower than
+/// the expected one, and the adaptive loop solves it: the fixed gain's
+/// 10–90 % rise time at least 1.5 times the nominal's, the adaptive one's
+/// within 20 % of it (1.5 and 20 %: ours).
+pub(crate) fn judge_fall(c: &ChangeOutcome) -> Verdict {
+    let rt = |s: &forcectl_sim::scenario::TestStep| s.metrics.rise_time;
+    let ok = match (rt(&c.nominal_step), rt(&c.fixed_step), rt(&c.adaptive_step)) {
+        (Some(n), f, Some(a)) => (a / n - 1.0).abs() <= 0.2 && f.is_none_or(|f| f >= 1.5 * n),
+        _ => false,
+    };
+    Verdict::check(ok, "adaptive not within 20 % of nominal, or fixed not 1.5x slower")
+}
 
 fn fall(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    let id = "seed1.s2.3-stiffness-fall";
+    let id = "nz94.s2.3-stiffness-fall";
     let mut rows = Vec::new();
     for plant in Seed1Plant::ALL {
         let c = experiment(ctx, plant, XI)?.fall()?;
@@ -508,94 +593,26 @@ fn fall(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
         ctx.trace(&format!("traces/fall_{t}_fixed.csv"), &c.fixed.trace)?;
         ctx.trace(&format!("traces/fall_{t}_adaptive.csv"), &c.adaptive.trace)?;
         let rt = |s: &forcectl_sim::scenario::TestStep| s.metrics.rise_time;
-        let (n, f, a) = (rt(&c.nominal_step), rt(&c.fixed_step), rt(&c.adaptive_step));
         let show = |x: Option<f64>| x.map_or("none".into(), |v| format!("{v:.3} s"));
-        let ok = match (n, f, a) {
-            (Some(n), Some(f), Some(a)) => (a / n - 1.0).abs() <= 0.2 && f >= 1.5 * n,
-            (Some(n), None, Some(a)) => (a / n - 1.0).abs() <= 0.2,
-            _ => false,
-        };
-        let ratio = match (n, f) {
-            (Some(n), Some(f)) => format!(" ({:.1}x)", f / n),
-            _ => String::new(),
-        };
-        let adaptive_vs = match (n, a) {
-            (Some(n), Some(a)) => format!(" ({})", pct(a / n - 1.0)),
-            _ => String::new(),
-        };
         rows.push(Row::new(
             id,
             format!(
-                "{}: 10-90 % rise time of a {HELD_FORCE} -> {TEST_FORCE} N step after {} -> {} N/rad",
+                "{}: 10-90 % rise of a {HELD_FORCE} -> {TEST_FORCE} N step after {} -> {} N/rad (OUR xi = 0.8)",
                 plant.name(),
                 NOMINAL_STIFFNESS,
                 NOMINAL_STIFFNESS * FALL_FACTOR
             ),
-            "fixed gain too slow; adaptation restores the design",
-            format!("nominal {}; fixed {}{ratio}; adaptive {}{adaptive_vs}", show(n), show(f), show(a)),
-            Verdict::check(ok, "adaptive not within 20 % of nominal, or fixed not 1.5x slower"),
-        ));
-    }
-    Ok(rows)
-}
-
-fn sweep(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    let id = "seed1.s2.3-sweep";
-    let mut rows = Vec::new();
-    for plant in Seed1Plant::ALL {
-        let ex = experiment(ctx, plant, XI)?;
-        let sweep = ex.sweep(&SWEEP_FACTORS)?;
-        let mut csv = String::from(
-            "factor,stiffness_n_per_rad,fixed_overshoot_pct,fixed_settling_s,fixed_losses,fixed_radius,fixed_zeta,\
-             adaptive_overshoot_pct,adaptive_settling_s,adaptive_losses,adaptive_radius,adaptive_zeta,adaptive_gain_rad_per_n,adaptive_estimate_n_per_rad\n",
-        );
-        for r in &sweep {
-            let ts = |x: Option<f64>| x.map_or("NaN".into(), |v| v.to_string());
-            csv += &format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                r.factor,
-                r.stiffness,
-                r.fixed.metrics.overshoot_pct,
-                ts(r.fixed.metrics.settling_time),
-                r.fixed.losses_after_change,
-                r.fixed_loop.radius,
-                r.fixed_loop.zeta,
-                r.adaptive.metrics.overshoot_pct,
-                ts(r.adaptive.metrics.settling_time),
-                r.adaptive.losses_after_change,
-                r.adaptive_loop.radius,
-                r.adaptive_loop.zeta,
-                r.adaptive.final_gain,
-                r.adaptive.final_estimate
-            );
-        }
-        ctx.write(&format!("traces/sweep_{}.csv", tag(plant)), csv.as_bytes())?;
-        let rmax = sweep.iter().map(|r| r.adaptive_loop.radius).fold(0.0, f64::max);
-        let (zmin, zmax) = sweep
-            .iter()
-            .map(|r| r.adaptive_loop.zeta)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| (a.min(z), b.max(z)));
-        let losses: usize = sweep.iter().map(|r| r.adaptive.losses_after_change).sum();
-        let ts_max = sweep.iter().filter_map(|r| r.adaptive.metrics.settling_time).fold(0.0, f64::max);
-        let unsettled = sweep.iter().filter(|r| r.adaptive.metrics.settling_time.is_none()).count();
-        let unstable = sweep.iter().find(|r| r.fixed_loop.radius >= 1.0).map(|r| r.factor);
-        let soft = sweep.first().and_then(|r| r.fixed.metrics.settling_time);
-        let fixed = format!(
-            "fixed: unstable from {}, settling {} at {}x",
-            unstable.map_or("-".into(), |f| format!("{f}x")),
-            soft.map_or("none".into(), |s| format!("{s:.2} s")),
-            SWEEP_FACTORS[0]
-        );
-        let ok = rmax < 1.0 && (zmin - ex.design.zeta).abs() <= 0.1 && (zmax - ex.design.zeta).abs() <= 0.1;
-        rows.push(Row::new(
-            id,
-            format!("{}: stiffness 0.1x-10x nominal ({} points), 70 -> 80 N step", plant.name(), sweep.len()),
-            "(not in the paper) the adaptive loop keeps its design point",
+            "\"the response of the force control may be [too slow] when the expected stiffness is [greater] than \
+             real stiffness ... can be efficiently solved by the adaptive control loop\" (§2.3; the printed sentence \
+             has the two stiffnesses the other way round)",
+            "fixed >= 1.5x the nominal rise time; adaptive within 20 % of it (ours)",
             format!(
-                "adaptive: max |z| {rmax:.3}, zeta {zmin:.3}-{zmax:.3}, {losses} contact losses, settling <= {ts_max:.2} s{}; {fixed}",
-                if unsettled > 0 { format!(" ({unsettled} unsettled)") } else { String::new() }
+                "nominal {}; fixed {}; adaptive {}",
+                show(rt(&c.nominal_step)),
+                show(rt(&c.fixed_step)),
+                show(rt(&c.adaptive_step))
             ),
-            Verdict::check(ok, "a pole outside the unit circle or zeta more than 0.1 off the design"),
+            judge_fall(&c),
         ));
     }
     Ok(rows)
@@ -604,9 +621,29 @@ fn sweep(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
 // ---------------------------------------------------------------------------
 // §2.2: the multi-joint loop against the single-joint design.
 
+/// `K_sq,ii / K_p,i` of each joint, with the gears scaled by `gear` (1: the
+/// arm's; the servo keeps its dynamics, so `K_p,i` scales with the rigid
+/// inertia `M_i + gear² B_i`).
+pub(crate) fn coupling(r: &forcectl_sim::scenario::deburr::MultiJointResult, gear: f64) -> Vec<f64> {
+    (0..6)
+        .map(|i| {
+            let (m, b) = (r.link_inertia[i], r.motor_inertia[i]);
+            r.k_sq[(i, i)] / (r.servo_kp[i] / (m + b) * (m + gear * gear * b))
+        })
+        .collect()
+}
+
+/// Eq. 13: "the influence of the last term in the Eq. 13 is almost
+/// negligible": each joint's contact stiffness `K_sq,ii` below 10 % of its
+/// servo's `K_p,i` (10 %: ours).
+pub(crate) fn judge_coupling(rel: &[f64]) -> Verdict {
+    let max = rel.iter().copied().fold(0.0, f64::max);
+    Verdict::check(max < 0.1, format!("a joint's contact stiffness is {:.0} % of its servo's", 100.0 * max))
+}
+
 fn multi_joint(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     use forcectl_sim::scenario::deburr::{MultiJointConfig, multijoint_step, riko_arm};
-    let id = "seed1.s2.2-multi-joint";
+    let id = "nz94.s2.2-multi-joint";
     let arm = riko_arm()?;
     let r = multijoint_step(&arm, &MultiJointConfig::default())
         .map_err(|e| CliError::Usage(format!("the multi-joint step: {e}")))?;
@@ -633,30 +670,32 @@ fn multi_joint(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
             .as_bytes(),
     )?;
     let rel = r.relative_to_servo();
-    let max_rel = rel.iter().copied().fold(0.0, f64::max);
     let rise = |m: &forcectl_sim::metrics::StepMetrics| m.rise_time.unwrap_or(f64::NAN);
-    let (s, c, m) = (rise(&r.single_step), rise(&r.coupled_step), rise(&r.multi_step));
+    let (s, m) = (rise(&r.single_step), rise(&r.multi_step));
+    let rel_v = coupling(&r, 1.0);
     Ok(vec![
         Row::new(
             id,
-            "eq. 13: joint stiffness matrix J^T K_sc J of the contact along the normal, at location 1",
-            "cross-couples the joints; almost negligible for a high-gear robot",
+            "eq. 13: K_sq = J^T K_sc J of the contact along the normal at location 1, against each joint's servo \
+             stiffness (RIKO-like arm: OUR model)",
+            "\"In our robot with high gear ratio the influence of the last term in the Eq. 13 is almost negligible\" (§2.2)",
+            "max K_sq,ii / K_p,i < 0.1 (ours)",
             format!(
-                "rank one, |K_ij| = sqrt(K_ii K_jj) (coupling {:.3}); K_sq,ii / K_p,i <= {:.3}, sum {:.3} \
-                 (joint 3 alone {:.3})",
-                r.largest_coupling(),
-                max_rel,
+                "K_sq,ii / K_p,i <= {:.3}, sum {:.3} (joint 3 alone {:.3}); rank one, coupling {:.3}",
+                rel.max(),
                 rel.sum(),
-                rel[2]
+                rel[2],
+                r.largest_coupling()
             ),
-            Verdict::check(max_rel < 0.1, "a joint's contact stiffness is 10 % of its servo's or more"),
+            judge_coupling(&rel_v),
         ),
         Row::new(
             id,
-            "eq. 15: 20 N step along the normal, K_f = K_0/K_se with K_0 of joint 3's root-locus design (zeta = 0.5)",
-            "the single-joint results hold for the multi-joint arm",
+            "eq. 15: 20 N step along the normal, K_f = K_0/K_se with K_0 of joint 3's root-locus design (OUR xi = 0.8)",
+            "\"the results of the single-joint case are also valid for the multi-joint case\" (§2.2)",
+            "10-90 % rise of the arm within 20 % of joint 3's design model (20 %: ours)",
             format!(
-                "10-90 % rise {m:.3} s (arm) vs {s:.3} s (joint 3's design model): {:+.0} %; overshoot {:.1} % vs {:.1} %",
+                "rise {m:.3} s (arm) vs {s:.3} s (design model): {:+.0} %; overshoot {:.1} % vs {:.1} %",
                 100.0 * (m / s - 1.0),
                 r.multi_step.overshoot_pct,
                 r.single_step.overshoot_pct
@@ -664,47 +703,143 @@ fn multi_joint(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
             Verdict::check(
                 (m / s - 1.0).abs() <= 0.2,
                 format!(
-                    "the contact loads joints 2-5 at once: the arm yields by {:.3} of the contact against joint 3's {:.3}",
+                    "the contact loads joints 2-5 at once: the arm yields by {:.3} of the contact, joint 3 alone by {:.3}",
                     rel.sum(),
                     rel[2]
                 ),
-            ),
-        ),
-        Row::new(
-            id,
-            "the same against joint 3's model with the arm's compliance along the normal (sum of K_sq,ii / K_p,i)",
-            "(eq. 13's coupling term accounted)",
-            format!("rise {m:.3} s vs {c:.3} s: {:+.0} %", 100.0 * (m / c - 1.0)),
-            Verdict::check(
-                (m / c - 1.0).abs() <= 0.1,
-                "more than 10 % off: the interpolation and the elastic gears matter",
             ),
         ),
     ])
 }
 
 // ---------------------------------------------------------------------------
-// §4, Fig. 8-9: deburring.
+// §3, §4, Fig. 8-9: deburring.
+
+/// Line 11 of Fig. 8.
+pub(crate) const FIG8_FSEL: &str = "FSEL 0 1 0 0 2 3";
+/// The same with the normal force's channel reversed.
+pub(crate) const REVERSED_FSEL: &str = "FSEL 0 -1 0 0 2 3";
+
+/// §3: "The negative parameter reverses the signal input sign": with
+/// channel 1 reversed the loop no longer holds 70 N (it pushes on a force
+/// of the wrong sign), with it as printed it does.
+pub(crate) fn judge_reversal(printed: Option<&Fig9>, reversed: Option<&Fig9>) -> Verdict {
+    Verdict::check(
+        judge_constant_force(printed) == Verdict::Pass && judge_constant_force(reversed) != Verdict::Pass,
+        "the reversed channel holds 70 N too",
+    )
+}
+
+/// Fig. 8's program as printed.
+pub(crate) const DEBURRING_RRL: &str = include_str!("../../../../models/programs/deburring.rrl");
+
+fn deburr_fail(e: &dyn std::fmt::Display) -> CliError {
+    CliError::Usage(format!("the deburring run: {e}"))
+}
+
+/// One run of `source` on the deburring cell with `sensor`; `None` if the
+/// run faulted or never crossed the bump.
+pub(crate) fn deburr_run(source: &str, sensor: ForceSensorConfig) -> Result<Option<DeburrRun>, CliError> {
+    let r = forcectl_cli::program::cells::run_deburr(source, &DeburrConfig { sensor, ..Default::default() })
+        .map_err(|e| deburr_fail(&e))?;
+    Ok(if r.result.is_ok() && r.fig9().is_some() { Some(r) } else { None })
+}
+
+/// The wrist sensor without the three causes §4 names: noise, resolution,
+/// cross-coupling.
+pub(crate) fn clean_sensor() -> ForceSensorConfig {
+    use nalgebra::{Matrix6, Vector6};
+    ForceSensorConfig {
+        noise_std: Vector6::zeros(),
+        resolution: Vector6::zeros(),
+        coupling: Matrix6::identity(),
+        ..DeburrConfig::default().sensor
+    }
+}
+
+/// `source` without its lines that contain `what`.
+pub(crate) fn without_line(source: &str, what: &str) -> String {
+    source.lines().filter(|l| !l.contains(what)).map(|l| format!("{l}\n")).collect()
+}
+
+/// Fig. 9's metrics of a run, `None` if it faulted or did not cross.
+pub(crate) fn fig9_of(r: &Option<DeburrRun>) -> Option<Fig9> {
+    r.as_ref().and_then(DeburrRun::fig9)
+}
+
+/// Mean of the true contact force on the flat (from 1 s of tracking,
+/// outside the bump ± 0.5 s), N.
+pub(crate) fn true_flat_mean(r: &DeburrRun, f9: &Fig9) -> f64 {
+    let c = r.trace.column("true_force_n").unwrap_or_default();
+    let v: Vec<f64> = r
+        .tracking_rows()
+        .iter()
+        .filter(|(t, _)| *t >= 1.0 && (*t < f9.change.0 - 0.5 || *t > f9.change.1 + 0.5))
+        .map(|&(_, k)| c[k])
+        .collect();
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// §3: CALIBRATE FS removes the sensor's offset and the tool's weight: the
+/// true contact force on the flat within 1.5 N (three steps of the
+/// sensor's resolution: ours) of 70 N. `None`: the run faulted.
+pub(crate) fn judge_calibrated(true_mean: Option<f64>) -> Verdict {
+    match true_mean {
+        Some(m) => Verdict::check((m - 70.0).abs() <= 1.5, format!("the true force is {m:.2} N")),
+        None => Verdict::Differs("the run faulted or never crossed the bump".into()),
+    }
+}
+
+/// §4: "apply constant force 70 N": the measured normal force within ±3 N
+/// of 70 N outside the shape change (3 N: ours; the sensor's resolution is
+/// 0.5 N).
+pub(crate) fn judge_constant_force(f: Option<&Fig9>) -> Verdict {
+    match f {
+        Some(f) => Verdict::check(
+            f.metrics.band_outside <= 3.0,
+            format!("|F - 70| up to {:.1} N outside the shape change", f.metrics.band_outside),
+        ),
+        None => Verdict::Differs("the run faulted or never crossed the bump".into()),
+    }
+}
+
+/// Fig. 9 between t = 5 and 9 s: "the tracking of the sensor when change
+/// in the shape of workpiece occur": at most 10 N off over the bump and
+/// within 3 N again 0.5 s after it (ours).
+pub(crate) fn judge_tracks_change(f: Option<&Fig9>) -> Verdict {
+    match f {
+        Some(f) => Verdict::check(
+            f.metrics.peak_inside <= 10.0 && f.metrics.recovery.is_some_and(|r| r <= 0.5),
+            "more than 10 N off, or not back within 3 N 0.5 s after the bump",
+        ),
+        None => Verdict::Differs("the run faulted or never crossed the bump".into()),
+    }
+}
+
+/// §4: the chattering "is caused mainly by poor resolution, cross-coupling
+/// and noise of the sensor": without the three, the measured force's
+/// variance on the flat falls below half its value ("mainly": more than
+/// half of it).
+pub(crate) fn judge_chatter(with: f64, without: f64) -> Verdict {
+    Verdict::check(
+        without * without < 0.5 * with * with,
+        format!("{without:.3} N without the three causes against {with:.3} N with them: they are not the main cause"),
+    )
+}
 
 fn deburring(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    use forcectl_cli::program::cells::run_deburr;
-    use forcectl_sim::scenario::deburr::DeburrConfig;
-    use forcectl_sim::sensor::ForceSensorConfig;
-    let id = "seed1.fig9-deburring";
-    let source = include_str!("../../../../models/programs/deburring.rrl");
-    let fail = |e: &dyn std::fmt::Display| CliError::Usage(format!("the deburring run: {e}"));
-    let r = run_deburr(source, &DeburrConfig::default()).map_err(|e| fail(&e))?;
-    r.result.clone().map_err(|e| fail(&e))?;
-    let ideal = run_deburr(source, &DeburrConfig { sensor: ForceSensorConfig::ideal(1_000_000), ..Default::default() })
-        .map_err(|e| fail(&e))?;
+    let id = "nz94.fig9-deburring";
+    let full = deburr_run(DEBURRING_RRL, DeburrConfig::default().sensor)?;
+    let r = full.as_ref().ok_or_else(|| deburr_fail(&"the run with Fig. 8's program faulted"))?;
+    let clean = deburr_run(DEBURRING_RRL, clean_sensor())?;
     ctx.trace("traces/fig9_deburring.csv", &r.trace)?;
     let rows = r.tracking_rows();
     let series = |name: &str, colour, column: &str| {
         let c = r.trace.column(column).unwrap_or_default();
         Series { name: name.into(), colour, points: rows.iter().map(|&(t, k)| (t, c[k])).collect() }
     };
-    let f9 = r.fig9().ok_or_else(|| fail(&"the run did not cross the bump"))?;
-    let fi = ideal.fig9().ok_or_else(|| fail(&"the ideal-sensor run did not cross the bump"))?;
+    let f9 = r.fig9().ok_or_else(|| deburr_fail(&"the run did not cross the bump"))?;
+    let fc = fig9_of(&clean);
     let marks = vec![f9.change.0, f9.change.1];
     let panels = [
         Panel {
@@ -725,19 +860,29 @@ fn deburring(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
         time_series_svg("Fig. 9: 70 N, 10 mm/s along the edge, a 4 mm bump; t from the start of tracking", &panels)?
             .as_bytes(),
     )?;
+    // CALIBRATE FS: Fig. 8 without its line 9.
+    let uncal = deburr_run(&without_line(DEBURRING_RRL, "CALIBRATE FS"), DeburrConfig::default().sensor)?;
     let m = f9.metrics;
+    let clean_std = fc.as_ref().map_or(f64::NAN, |f| f.metrics.chatter_std);
+    let with_mean = true_flat_mean(r, &f9);
+    let without_mean = uncal.as_ref().and_then(|u| u.fig9().map(|f| true_flat_mean(u, &f)));
+    // FSEL's negative entry: Fig. 8 with channel 1 reversed.
+    let reversed = deburr_run(&DEBURRING_RRL.replace(FIG8_FSEL, REVERSED_FSEL), DeburrConfig::default().sensor)?;
+    let rev = fig9_of(&reversed);
     Ok(vec![
         Row::new(
             id,
-            "Fig. 8 verbatim on the RIKO-like arm (split timing, adaptive PI, FSEL 0 1 0 0 2 3): normal force outside the shape change",
-            "constant 70 N",
+            "Fig. 8 verbatim on the RIKO-like arm (OUR cell: edge, tool, sensor, servo): normal force outside the shape change",
+            "\"apply constant force 70 N in the orthogonal direction of the free movement\" (§4)",
+            "|F - 70 N| <= 3 N outside the bump (ours)",
             format!("mean {:.2} N, |F - 70| <= {:.2} N", m.flat_mean, m.band_outside),
-            Verdict::check(m.band_outside <= 3.0, "more than 3 N off outside the shape change"),
+            judge_constant_force(Some(&f9)),
         ),
         Row::new(
             id,
-            "normal force over the shape change (Fig. 9: t = 5-9 s)",
-            "tracks the change",
+            "normal force over the shape change (Fig. 9: t = 5-9 s; OUR 4 mm bump)",
+            "\"between (t=5sec) and (t=9sec) shows the tracking of the sensor when change in the shape of workpiece occur\" (§4, Fig. 9)",
+            "peak |F - 70| <= 10 N on the bump, within 3 N again 0.5 s after it (ours)",
             format!(
                 "bump crossed {:.2}-{:.2} s; peak |F - 70| {:.2} N; within 3 N again {} after it",
                 f9.change.0,
@@ -745,33 +890,43 @@ fn deburring(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
                 m.peak_inside,
                 m.recovery.map_or("never".into(), |r| format!("{r:.2} s"))
             ),
-            Verdict::check(
-                m.peak_inside <= 10.0 && m.recovery.is_some_and(|r| r <= 0.5),
-                "more than 10 N off, or not back within 0.5 s",
-            ),
+            judge_tracks_change(Some(&f9)),
         ),
         Row::new(
             id,
-            "wrist torques (pitch, yaw)",
-            "zero torque maintained",
+            "chattering of the measured force on the flat (OUR sensor: 0.4 N noise, 0.5 N resolution, 3 % coupling)",
+            "\"the signals are rather chattering. It was found that this is caused mainly by poor resolution, \
+             cross-coupling and noise of the sensor\" (§4)",
+            "std without the three < 1/sqrt(2) of the std with them (more than half the variance)",
             format!(
-                "|T| <= {:.3} N m outside the shape change, {:.2} N m on the bump",
-                m.torque_outside, m.torque_inside
+                "std {:.3} N with the sensor model, {clean_std:.3} N without noise, resolution, coupling",
+                m.chatter_std
             ),
-            Verdict::check(m.torque_outside <= 0.5, "above 0.5 N m outside the shape change"),
+            judge_chatter(m.chatter_std, clean_std),
         ),
         Row::new(
             id,
-            "chattering of the signals",
-            "caused mainly by resolution, cross-coupling and noise of the sensor",
+            "CALIBRATE FS (line 9 of Fig. 8) out of contact: the same run without it",
+            "\"The offset of the sensor and A/D converter, as well as the effect of gravity on the sensor and tool is \
+             removed using command CALIBRATE FS\" (§3)",
+            "true contact force on the flat within 1.5 N of 70 N (three resolution steps: ours)",
             format!(
-                "measured force std {:.2} N with the sensor model, {:.4} N with an ideal sensor (true force {:.2} vs {:.3} N)",
-                m.chatter_std, fi.metrics.chatter_std, f9.true_std, fi.true_std
+                "true force {with_mean:.2} N; without line 9 {}",
+                without_mean
+                    .map_or("the run faults".into(), |m| format!("{m:.2} N (the loop holds the biased reading)"))
             ),
-            Verdict::check(
-                m.chatter_std > 5.0 * fi.metrics.chatter_std,
-                "no more chattering than with an ideal sensor",
-            ),
+            judge_calibrated(Some(with_mean)),
+        ),
+        Row::new(
+            id,
+            "FSEL's sign: Fig. 8 with line 11 as FSEL 0 -1 0 0 2 3",
+            "\"The value of the parameters s1 ..s6 selects the A/D channel where the corresponding force signal \
+             appears. The negative parameter reverses the signal input sign\" (§3)",
+            "as printed |F - 70| <= 3 N outside the bump; reversed not",
+            rev.as_ref().map_or("reversed: the run faults or never crosses the bump".into(), |f| {
+                format!("reversed: mean {:.2} N, |F - 70| up to {:.2} N", f.metrics.flat_mean, f.metrics.band_outside)
+            }),
+            judge_reversal(Some(&f9), rev.as_ref()),
         ),
     ])
 }

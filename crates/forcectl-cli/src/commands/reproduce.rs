@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use crate::ReproduceArgs;
-use crate::claims::{Context, registry, table_csv, table_markdown, table_text};
+use crate::claims::{Context, counts, registry, table_csv, table_markdown, table_text};
 use crate::error::CliError;
 use crate::output::Staging;
 
@@ -26,12 +26,12 @@ pub(crate) fn run(args: &ReproduceArgs) -> Result<(), CliError> {
     let files = ctx.written().len();
     let out = staging.commit()?;
     print!("{}", table_text(&rows));
-    let differs = rows.iter().filter(|r| r.verdict != crate::claims::Verdict::Pass).count();
+    let (pass, differs) = counts(&rows);
+    println!("\n{} rows: {pass} PASS, {differs} DIFFERS", rows.len());
     eprintln!(
-        "{} claims, {} rows ({} PASS, {differs} DIFFERS); {files} files in {} ({:.1} s)",
+        "{} claims, {} rows ({pass} PASS, {differs} DIFFERS); {files} files in {} ({:.1} s)",
         claims.len(),
         rows.len(),
-        rows.len() - differs,
         out.display(),
         start.elapsed().as_secs_f64()
     );

@@ -145,8 +145,16 @@ impl Experiment {
 
     /// Runs the rise with both gains.
     pub fn rise(&self) -> Result<RiseOutcome, DesignError> {
-        let fixed = run_adaptive(&self.rise_scenario(GainMode::Fixed))?;
-        let adaptive = run_adaptive(&self.rise_scenario(GainMode::Adaptive))?;
+        self.rise_with(RISE_FACTOR, GainMode::Adaptive)
+    }
+
+    /// The rise protocol with the stiffness multiplied by `factor` at the
+    /// change, the fixed gain against a second run in `second` (the
+    /// adaptive gain, or [`GainMode::Fixed`] to see the protocol with the
+    /// adaptation switched off).
+    pub fn rise_with(&self, factor: f64, second: GainMode) -> Result<RiseOutcome, DesignError> {
+        let fixed = run_adaptive(&self.scenario(GainMode::Fixed, factor, false))?;
+        let adaptive = run_adaptive(&self.scenario(second, factor, false))?;
         let change_s = CHANGE_AT_NS as f64 * 1e-9;
         let seconds = ((RISE_DURATION_NS - CHANGE_AT_NS) / 1_000_000_000) as usize;
         let fixed_losses_per_second =

@@ -236,11 +236,23 @@ pub fn plate_sensitivity(
 /// rests at half of that). Returns the record and the phase machine's
 /// approach and re-approach speeds, m/s.
 pub fn p_velocity_stall(ur3: &Ur3, p: &InnerProtocol, seconds: f64) -> Result<(TaskResult, f64, f64), Seed2Error> {
+    velocity_stall(ur3, p, seconds, Loop::VelocityP)
+}
+
+/// [`p_velocity_stall`] on the velocity loop `l`: with [`Loop::Velocity`]
+/// (eq. 25's integral) the same approach pushes on to the contact
+/// threshold and the stroke starts.
+pub fn velocity_stall(
+    ur3: &Ur3,
+    p: &InnerProtocol,
+    seconds: f64,
+    l: Loop,
+) -> Result<(TaskResult, f64, f64), Seed2Error> {
     let stroke = Stroke { to: p.stroke.from + 0.001, ..p.stroke };
-    let law = OuterLawConfig::p(on_normal(p.kp_velocity), limits(Loop::VelocityP));
-    let mut cfg = super::task_config(Loop::VelocityP, law, p.force_ref, &stroke);
+    let law = OuterLawConfig::p(on_normal(p.kp_velocity), limits(l));
+    let mut cfg = super::task_config(l, law, p.force_ref, &stroke);
     cfg.timeout = seconds;
-    let (mut cell, interface) = ur3.cell(Loop::VelocityP, &Surface::nominal(Material::POLYMER), stroke.from, 1)?;
+    let (mut cell, interface) = ur3.cell(l, &Surface::nominal(Material::POLYMER), stroke.from, 1)?;
     let task = crate::scenario::task::ContactTask::new(cfg, stroke.line(), interface, &cell)?;
     Ok((task.run(&mut cell), cfg.phases.approach_speed, cfg.phases.reapproach_speed))
 }
