@@ -100,11 +100,14 @@ Examples:
     /// Run every paper claim implemented so far: one table on stdout, files in --out.
     #[command(
         long_about = "\
-Runs every paper claim implemented so far in the simulator and prints one table: the claim,
-the paper's figure, ours, and a verdict (PASS, or DIFFERS with the reason). Progress goes to
-stderr. The table (claims.md, claims.csv), the plots (figures/*.svg: the root locus of Fig. 2,
-force and estimated gain after a stiffness rise as Fig. 5 and 6), the traces (traces/*.csv) and
-MCAP logs of the adaptive runs (logs/*.mcap) go into the output folder. The folder is written
+Runs every claim implemented of Nemec & Zlajpah 1994 and Pérez-Ubeda et al. 2020 in the
+simulator and prints one table: the claim (parameters chosen by us rather than the paper in
+capitals), the paper's words with their location, the criterion derived from them, ours, and a
+verdict (PASS, or DIFFERS with the reason), then the PASS and DIFFERS counts. DIFFERS is a
+result, not an error: the exit status is non-zero only when a run fails. Progress goes to
+stderr. The table (claims.md, claims.csv), the plots (figures/*.svg), the traces
+(traces/*.csv), tables 6 and 7 (tables/*.csv) and MCAP logs of the adaptive runs (logs/*.mcap)
+go into the output folder. The folder is written
 beside its final place and renamed into it at the end: on an error nothing is left behind, and
 an existing folder is replaced only by a complete new one.",
         after_long_help = "\

@@ -67,6 +67,16 @@ fn the_delay_fails_without_the_exchange_tick_and_with_two() {
 }
 
 #[test]
+fn smaller_delays_help_only_if_the_delay_shrinks() {
+    let k = |d| seed1::critical_gain(seed1::joint_tf(&Seed1Plant::joint_params(), d).unwrap()).unwrap();
+    let (k20, k10) = (k(20_000_000), k(10_000_000));
+    assert_eq!(seed1::judge_smaller_delay(&[k20, k10]), Pass);
+    // The delay not changed (or grown): no gain.
+    assert!(differs(&seed1::judge_smaller_delay(&[k20, k20])));
+    assert!(differs(&seed1::judge_smaller_delay(&[k10, k20])));
+}
+
+#[test]
 fn the_fixed_gain_bounces_only_after_a_rise_and_only_adaptation_settles() {
     for plant in Seed1Plant::ALL {
         let ex = Experiment::new(plant, XI).unwrap();

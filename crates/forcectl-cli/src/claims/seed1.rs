@@ -39,9 +39,14 @@ const PAPER_DESIGN: f64 = 0.06;
 const PAPER_DELAY_NS: u64 = 20_000_000;
 
 /// The claims, in the order of the table.
-pub(crate) const CLAIMS: [Claim; 7] = [
+pub(crate) const CLAIMS: [Claim; 8] = [
     Claim { id: "nz94.fig2-root-locus", title: "root-locus design of the force loop (§2.1, Fig. 2)", run: root_locus },
     Claim { id: "nz94.s3-delay", title: "delay of the split timing (§3)", run: delay },
+    Claim {
+        id: "nz94.s2.3-smaller-delay",
+        title: "smaller delays against a stiffer contact (§2.3)",
+        run: smaller_delay,
+    },
     Claim {
         id: "nz94.fig5-stiffness-rise",
         title: "fixed vs adaptive gain after a stiffness rise (Fig. 5)",
@@ -303,6 +308,47 @@ fn delay(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
             m.ramp_lag_ns * 1e-6
         ),
         judge_delay(&m),
+    )])
+}
+
+// ---------------------------------------------------------------------------
+// §2.3: smaller delays.
+
+/// §2.3: bouncing on a stiffer contact "can be slightly reduced by
+/// diminishing time delays in the force control loop": at a fixed gain the
+/// loop stays stable up to a stiffness `K_crit K_se / K_f`, so the critical
+/// gain must grow as the delay shrinks. `critical` in the order of
+/// decreasing delay.
+pub(crate) fn judge_smaller_delay(critical: &[f64]) -> Verdict {
+    Verdict::check(
+        critical.len() > 1 && critical.windows(2).all(|w| w[1] > w[0]),
+        "the critical gain does not grow as the delay shrinks",
+    )
+}
+
+/// The critical gain of `tf` at 350 N/rad, ξ = 0.997.
+pub(crate) fn critical_gain(tf: DiscreteTf) -> Result<f64, CliError> {
+    let lp = ForceLoop::new(tf, NOMINAL_STIFFNESS, PAPER_XI)?;
+    Ok(lp.critical_gain(&forcectl_sim::design::GainSearch::default())?)
+}
+
+fn smaller_delay(_ctx: &mut Context) -> Result<Vec<Row>, CliError> {
+    let id = "nz94.s2.3-smaller-delay";
+    let ideal = Seed1Plant::joint_params();
+    let delays = [20_000_000, 10_000_000, 0];
+    let mut critical = Vec::new();
+    for d in delays {
+        critical.push(critical_gain(joint_tf(&ideal, d)?)?);
+    }
+    let shown: Vec<String> =
+        delays.iter().zip(&critical).map(|(d, k)| format!("{} ms: {}", d / 1_000_000, sig(*k, 4))).collect();
+    Ok(vec![Row::new(
+        id,
+        "joint model (K_ff = K_t/n, a/(s+a), ZOH), xi = 0.997, loop delay 20, 10, 0 ms: the stiffness a fixed gain tolerates",
+        "\"This problem can be slightly reduced by diminishing time delays in the force control loop\" (§2.3)",
+        "the critical gain (the tolerated K_se at a fixed K_f) grows at each smaller delay",
+        format!("critical gain {} rad/N: x{:.2} from 20 to 0 ms", shown.join(", "), critical[2] / critical[0]),
+        judge_smaller_delay(&critical),
     )])
 }
 
