@@ -190,6 +190,15 @@ fn the_printed_jacobian_inverse_form_fails_where_the_transpose_one_holds() {
 }
 
 #[test]
+fn eq_14_improves_on_eq_12_only_under_load() {
+    let loaded = seed2::measure_loaded(ur3(), nalgebra::Vector3::new(0.0, 3.0, 10.0)).unwrap();
+    assert_eq!(seed2::judge_loaded(&loaded), Pass, "{loaded:?}");
+    // No load: K_g = 0 and eq. 14 is eq. 12.
+    let free = seed2::measure_loaded(ur3(), nalgebra::Vector3::zeros()).unwrap();
+    assert!(differs(&seed2::judge_loaded(&free)), "{free:?}");
+}
+
+#[test]
 fn the_inner_loop_verdicts_change_with_the_loop() {
     let (vp, va) = (inner(Loop::Velocity, "polymer"), inner(Loop::Velocity, "aluminium"));
     let (ip, ia) = (inner(Loop::Incremental, "polymer"), inner(Loop::Incremental, "aluminium"));

@@ -27,12 +27,13 @@ use crate::error::CliError;
 use crate::plot::{Panel, REFERENCE, Series, time_series_svg};
 
 /// The claims, in the order of the table.
-pub(crate) const CLAIMS: [Claim; 4] = [
+pub(crate) const CLAIMS: [Claim; 5] = [
     Claim {
         id: "pu20.tables2-4",
         title: "steady-state force of the inner loops, printed against derived (Tables 2-4)",
         run: tables,
     },
+    Claim { id: "pu20.eq14-loaded-stiffness", title: "the loaded arm's stiffness, eq. 14 against eq. 12", run: loaded },
     Claim { id: "pu20.s6.1-inner-loops", title: "inner loops along the stroke (§6.1, Fig. 6-8)", run: inner },
     Claim { id: "pu20.s6.2-outer-loops", title: "outer laws on the velocity loop (Tables 6-7)", run: outer },
     Claim { id: "pu20.s6.3-polishing", title: "polishing with and without force control (Table 8)", run: polishing },
@@ -122,6 +123,85 @@ fn tables(_ctx: &mut Context) -> Result<Vec<Row>, CliError> {
              free): printed {printed:.2} N, derived {derived:.2} N (simulated: tests/seed2_inner_loops.rs)"
         ),
         judge_printed_form(printed, derived),
+    )])
+}
+
+// ---------------------------------------------------------------------------
+// Eq. 14: the loaded arm's stiffness.
+
+/// How well eq. 12 and eq. 14 predict the compliance of the UR3 (Table 5's
+/// joint springs, rigid links) at the stroke's start under a TCP force
+/// `load` (N, base frame), against the compliance measured by central
+/// differences of its static equilibrium `K_q (q - q0) = J(q)^T f`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct LoadedStiffness {
+    /// Relative error of eq. 12, `J K_q^-1 J^T` (translational block).
+    pub(crate) eq12: f64,
+    /// Relative error of eq. 14, `J (K_q - K_g)^-1 J^T`.
+    pub(crate) eq14: f64,
+}
+
+pub(crate) fn measure_loaded(ur3: &Ur3, load: nalgebra::Vector3<f64>) -> Result<LoadedStiffness, CliError> {
+    use forcectl_model::pose_error;
+    use forcectl_model::stiffness::geometric_stiffness;
+    use nalgebra::{Matrix3, Matrix6, Vector6};
+    let chain = &ur3.arm.chain;
+    let kq = Matrix6::from_diagonal(&ur3.arm.params.stiffness);
+    let kq_inv = kq.try_inverse().ok_or_else(|| CliError::Usage("a zero joint stiffness".into()))?;
+    let q0 = ur3.joints(0.0, ur3::STROKE_Z).map_err(sim)?;
+    let wrench = |f: nalgebra::Vector3<f64>| Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
+    let equilibrium = |f: nalgebra::Vector3<f64>| {
+        let mut q = q0;
+        for _ in 0..200 {
+            let next = q0 + kq_inv * chain.jacobian(&q).transpose() * wrench(f);
+            let done = (next - q).norm() < 1e-15;
+            q = next;
+            if done {
+                break;
+            }
+        }
+        q
+    };
+    let q = equilibrium(load);
+    let h = 1e-3;
+    let mut measured = Matrix3::zeros();
+    for i in 0..3 {
+        let mut d = nalgebra::Vector3::zeros();
+        d[i] = h;
+        let dx = pose_error(&chain.fk(&equilibrium(load - d)), &chain.fk(&equilibrium(load + d))) / (2.0 * h);
+        measured.set_column(i, &dx.fixed_rows::<3>(0));
+    }
+    let j = chain.jacobian(&q);
+    let kg = geometric_stiffness(chain, &q, &wrench(load));
+    let predict = |k: Matrix6<f64>| -> Result<Matrix3<f64>, CliError> {
+        let c = j * k.try_inverse().ok_or_else(|| CliError::Usage("singular joint stiffness".into()))? * j.transpose();
+        Ok(c.fixed_view::<3, 3>(0, 0).into_owned())
+    };
+    let err = |c: Matrix3<f64>| (c - measured).norm() / measured.norm();
+    Ok(LoadedStiffness { eq12: err(predict(kq)?), eq14: err(predict(kq - kg)?) })
+}
+
+/// Eq. 14 is "an improved version of the cartesian stiffness matrix":
+/// under load it predicts the compliance at least ten times better than
+/// eq. 12, and within 0.1 % (it is exact to first order).
+pub(crate) fn judge_loaded(m: &LoadedStiffness) -> Verdict {
+    Verdict::check(m.eq14 < 0.1 * m.eq12 && m.eq14 < 1e-3, "eq. 14 is no better than eq. 12 here")
+}
+
+fn loaded(_ctx: &mut Context) -> Result<Vec<Row>, CliError> {
+    let id = "pu20.eq14-loaded-stiffness";
+    let ur3 = load()?;
+    let load = nalgebra::Vector3::new(0.0, 3.0, 10.0);
+    let m = measure_loaded(&ur3, load)?;
+    Ok(vec![Row::new(
+        id,
+        "UR3 at the stroke's start, Table 5's joint springs, rigid links, a 10 N push and 3 N of friction at the \
+         TCP (OUR load): compliance from the static equilibrium against eq. 12 and eq. 14",
+        "\"the conservative congruence transformation - Equation (14) - giving an improved version of the \
+         cartesian stiffness matrix\", K_x = J^-T (K_q - K_g) J^-1 (§4.1)",
+        "eq. 14's error at least 10x below eq. 12's and under 0.1 %",
+        format!("relative error of the translational compliance: eq. 12 {:.2e}, eq. 14 {:.2e}", m.eq12, m.eq14),
+        judge_loaded(&m),
     )])
 }
 
