@@ -112,6 +112,14 @@ fn the_fall_fails_without_a_fall() {
 }
 
 #[test]
+fn the_model_is_followed_only_with_the_adaptation() {
+    let c = Experiment::new(Seed1Plant::Printed, XI).unwrap().change(RISE_FACTOR).unwrap();
+    assert_eq!(seed1::judge_model_following(seed1::model_deviation(&c.nominal, &c.adaptive)), Pass);
+    // Adaptation off: the fixed gain's run.
+    assert!(differs(&seed1::judge_model_following(seed1::model_deviation(&c.nominal, &c.fixed))));
+}
+
+#[test]
 fn the_coupling_is_negligible_only_with_high_gears() {
     use forcectl_sim::scenario::deburr::{MultiJointConfig, multijoint_step, riko_arm};
     let r = multijoint_step(&riko_arm().unwrap(), &MultiJointConfig::default()).unwrap();

@@ -39,7 +39,7 @@ const PAPER_DESIGN: f64 = 0.06;
 const PAPER_DELAY_NS: u64 = 20_000_000;
 
 /// The claims, in the order of the table.
-pub(crate) const CLAIMS: [Claim; 8] = [
+pub(crate) const CLAIMS: [Claim; 9] = [
     Claim { id: "nz94.fig2-root-locus", title: "root-locus design of the force loop (§2.1, Fig. 2)", run: root_locus },
     Claim { id: "nz94.s3-delay", title: "delay of the split timing (§3)", run: delay },
     Claim {
@@ -54,6 +54,11 @@ pub(crate) const CLAIMS: [Claim; 8] = [
     },
     Claim { id: "nz94.fig6-estimated-gain", title: "estimated gain after the rise (Fig. 6)", run: estimated_gain },
     Claim { id: "nz94.s2.3-stiffness-fall", title: "fixed vs adaptive gain after a stiffness fall (§2.3)", run: fall },
+    Claim {
+        id: "nz94.eq17-model-following",
+        title: "the adaptive loop follows the reference model (eq. 17-18)",
+        run: model_following,
+    },
     Claim { id: "nz94.s2.2-multi-joint", title: "multi-joint loop vs single-joint design (§2.2)", run: multi_joint },
     Claim { id: "nz94.fig9-deburring", title: "deburring with Fig. 8's program (§3, §4, Fig. 9)", run: deburring },
 ];
@@ -659,6 +664,51 @@ fn fall(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
                 show(rt(&c.adaptive_step))
             ),
             judge_fall(&c),
+        ));
+    }
+    Ok(rows)
+}
+
+// ---------------------------------------------------------------------------
+// Eq. 17-18: model following.
+
+/// Largest deviation of `run`'s force from the reference model's (the
+/// nominal loop, `K_f K_se = K_0`) over the test step, as a fraction of the
+/// step.
+pub(crate) fn model_deviation(model: &AdaptiveResult, run: &AdaptiveResult) -> f64 {
+    let from = forcectl_sim::scenario::stiffness::TEST_AT_NS as f64 * 1e-9;
+    let (t, fm, f) = (model.column("time_s"), model.column("force_n"), run.column("force_n"));
+    let worst = t.iter().zip(fm.iter().zip(f)).filter(|(t, _)| **t >= from).map(|(_, (a, b))| (a - b).abs());
+    worst.fold(0.0, f64::max) / (TEST_FORCE - HELD_FORCE)
+}
+
+/// Eq. 17-18: "the proposed adaptive control satisfies the criteria for the
+/// perfect linear model following control": after the stiffness has
+/// changed, the adaptive loop's step follows the reference model's within
+/// 5 % of the step (ours).
+pub(crate) fn judge_model_following(deviation: f64) -> Verdict {
+    Verdict::check(deviation <= 0.05, format!("{:.0} % of the step off the reference model", 100.0 * deviation))
+}
+
+fn model_following(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
+    let id = "nz94.eq17-model-following";
+    let mut rows = Vec::new();
+    for plant in Seed1Plant::ALL {
+        let c = experiment(ctx, plant, XI)?.change(RISE_FACTOR)?;
+        let (a, f) = (model_deviation(&c.nominal, &c.adaptive), model_deviation(&c.nominal, &c.fixed));
+        rows.push(Row::new(
+            id,
+            format!(
+                "{}: 70 -> 80 N step 1 s after {} -> {} N/rad, against the nominal loop (K_0 = K_f K_se) (OUR xi = 0.8)",
+                plant.name(),
+                NOMINAL_STIFFNESS,
+                NOMINAL_STIFFNESS * RISE_FACTOR
+            ),
+            "\"It can easily be verified that the proposed adaptive control satisfies the criteria for the perfect \
+             linear model following control\" (§2.3, eq. 17-18: F_m = G K_0 x)",
+            "largest |F - F_m| over the step <= 5 % of the step (ours)",
+            format!("adaptive {:.1} %, fixed gain {:.0} % of the step", 100.0 * a, 100.0 * f),
+            judge_model_following(a),
         ));
     }
     Ok(rows)
