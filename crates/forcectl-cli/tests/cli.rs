@@ -79,7 +79,7 @@ fn reproduce_writes_the_table_and_the_files() {
     assert!(table.starts_with("claim"), "{table}");
     assert!(table.contains("PASS") && table.contains("DIFFERS: 1.700x the printed gain"), "{table}");
     let progress = stderr(&o);
-    assert!(progress.contains("[1/14] nz94.fig2-root-locus") && progress.contains("[14/14] pu20."), "{progress}");
+    assert!(progress.contains("[1/15] nz94.fig2-root-locus") && progress.contains("[15/15] pu20."), "{progress}");
     assert_eq!(entries(dir.path()), ["repro"], "nothing but the output folder");
     assert_eq!(entries(&out), ["claims.csv", "claims.md", "figures", "logs", "tables", "traces"]);
     let csv = fs::read_to_string(out.join("claims.csv")).unwrap();

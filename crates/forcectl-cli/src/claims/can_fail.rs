@@ -67,6 +67,20 @@ fn the_delay_fails_without_the_exchange_tick_and_with_two() {
 }
 
 #[test]
+fn the_filter_row_compares_with_the_filter_removed() {
+    use forcectl_sim::design::{ForcePath, joint_loop_tf};
+    let k = |a| {
+        let tf = joint_loop_tf(&Seed1Plant::joint_params(), &ForcePath { antialias_pole: a, ..ForcePath::seed1() });
+        seed1::critical_gain(tf.unwrap()).unwrap()
+    };
+    let (with, without) = (k(50.0), k(1e5));
+    // Removed on both sides: no difference, no verdict of improvement.
+    assert!(differs(&seed1::judge_filter(without, without)));
+    // The verdict follows the order of the two gains.
+    assert_eq!(seed1::judge_filter(with, without) == Pass, with > without);
+}
+
+#[test]
 fn smaller_delays_help_only_if_the_delay_shrinks() {
     let k = |d| seed1::critical_gain(seed1::joint_tf(&Seed1Plant::joint_params(), d).unwrap()).unwrap();
     let (k20, k10) = (k(20_000_000), k(10_000_000));

@@ -39,8 +39,9 @@ const PAPER_DESIGN: f64 = 0.06;
 const PAPER_DELAY_NS: u64 = 20_000_000;
 
 /// The claims, in the order of the table.
-pub(crate) const CLAIMS: [Claim; 9] = [
+pub(crate) const CLAIMS: [Claim; 10] = [
     Claim { id: "nz94.fig2-root-locus", title: "root-locus design of the force loop (§2.1, Fig. 2)", run: root_locus },
+    Claim { id: "nz94.s2-antialias", title: "the anti-alias filter and the loop's stability (§2)", run: antialias },
     Claim { id: "nz94.s3-delay", title: "delay of the split timing (§3)", run: delay },
     Claim {
         id: "nz94.s2.3-smaller-delay",
@@ -277,6 +278,40 @@ fn root_locus(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
         ));
     }
     Ok(rows)
+}
+
+// ---------------------------------------------------------------------------
+// §2: the anti-alias filter.
+
+/// §2: "In order to improve the stability, first order anti alias filter
+/// was used in the force feedback loop": the critical gain with the filter
+/// above the one without.
+pub(crate) fn judge_filter(with: f64, without: f64) -> Verdict {
+    Verdict::check(
+        with > without,
+        format!(
+            "the filter lowers the critical gain to {:.2}x: in a noise-free loop its lag only costs margin",
+            with / without
+        ),
+    )
+}
+
+fn antialias(_ctx: &mut Context) -> Result<Vec<Row>, CliError> {
+    let id = "nz94.s2-antialias";
+    let ideal = Seed1Plant::joint_params();
+    let at = |a: f64| -> Result<f64, CliError> {
+        critical_gain(joint_loop_tf(&ideal, &ForcePath { antialias_pole: a, ..ForcePath::seed1() })?)
+    };
+    let (with, without) = (at(50.0)?, at(1e5)?);
+    Ok(vec![Row::new(
+        id,
+        "joint model (K_ff = K_t/n, ZOH, 20 ms), xi = 0.997: critical gain with a/(s+a), a = 50 rad/s, and with \
+         the pole at 1e5 rad/s (filter removed)",
+        "\"In order to improve the stability, first order anti alias filter was used in the force feedback loop\" (§2)",
+        "critical gain with the filter above the one without",
+        format!("{} rad/N with, {} rad/N without", sig(with, 4), sig(without, 4)),
+        judge_filter(with, without),
+    )])
 }
 
 // ---------------------------------------------------------------------------
