@@ -135,7 +135,8 @@ fn the_model_is_followed_only_with_the_adaptation() {
 
 #[test]
 fn the_coupling_is_negligible_only_with_high_gears() {
-    use forcectl_sim::scenario::deburr::{MultiJointConfig, multijoint_step, riko_arm};
+    use forcectl_sim::scenario::deburr::riko_arm;
+    use forcectl_sim::scenario::multijoint::{MultiJointConfig, multijoint_step};
     let r = multijoint_step(&riko_arm().unwrap(), &MultiJointConfig::default()).unwrap();
     let rel = seed1::coupling(&r, 1.0);
     for (a, b) in rel.iter().zip(r.relative_to_servo().iter()) {

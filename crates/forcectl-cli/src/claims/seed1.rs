@@ -10,7 +10,7 @@
 //! switched off.
 
 use forcectl::timing::{KnotVelocity, TimingConfig};
-use forcectl_cli::program::cells::{DeburrRun, Fig9};
+use forcectl_cli::program::cells::{CellRun, Fig9};
 use forcectl_log::{Axes, ControllerSample, Event, ForceSample, JointSample, LogWriter};
 use forcectl_sim::design::{DiscreteTf, ForceLoop, ForcePath, joint_loop_tf};
 use forcectl_sim::plant::{JointParams, TfPlant};
@@ -755,7 +755,7 @@ fn model_following(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
 /// `K_sq,ii / K_p,i` of each joint, with the gears scaled by `gear` (1: the
 /// arm's; the servo keeps its dynamics, so `K_p,i` scales with the rigid
 /// inertia `M_i + gear² B_i`).
-pub(crate) fn coupling(r: &forcectl_sim::scenario::deburr::MultiJointResult, gear: f64) -> Vec<f64> {
+pub(crate) fn coupling(r: &forcectl_sim::scenario::multijoint::MultiJointResult, gear: f64) -> Vec<f64> {
     (0..6)
         .map(|i| {
             let (m, b) = (r.link_inertia[i], r.motor_inertia[i]);
@@ -773,7 +773,8 @@ pub(crate) fn judge_coupling(rel: &[f64]) -> Verdict {
 }
 
 fn multi_joint(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
-    use forcectl_sim::scenario::deburr::{MultiJointConfig, multijoint_step, riko_arm};
+    use forcectl_sim::scenario::deburr::riko_arm;
+    use forcectl_sim::scenario::multijoint::{MultiJointConfig, multijoint_step};
     let id = "nz94.s2.2-multi-joint";
     let arm = riko_arm()?;
     let r = multijoint_step(&arm, &MultiJointConfig::default())
@@ -870,7 +871,7 @@ fn deburr_fail(e: &dyn std::fmt::Display) -> CliError {
 
 /// One run of `source` on the deburring cell with `sensor`; `None` if the
 /// run faulted or never crossed the bump.
-pub(crate) fn deburr_run(source: &str, sensor: ForceSensorConfig) -> Result<Option<DeburrRun>, CliError> {
+pub(crate) fn deburr_run(source: &str, sensor: ForceSensorConfig) -> Result<Option<CellRun>, CliError> {
     let r = forcectl_cli::program::cells::run_deburr(source, &DeburrConfig { sensor, ..Default::default() })
         .map_err(|e| deburr_fail(&e))?;
     Ok(if r.result.is_ok() && r.fig9().is_some() { Some(r) } else { None })
@@ -894,13 +895,13 @@ pub(crate) fn without_line(source: &str, what: &str) -> String {
 }
 
 /// Fig. 9's metrics of a run, `None` if it faulted or did not cross.
-pub(crate) fn fig9_of(r: &Option<DeburrRun>) -> Option<Fig9> {
-    r.as_ref().and_then(DeburrRun::fig9)
+pub(crate) fn fig9_of(r: &Option<CellRun>) -> Option<Fig9> {
+    r.as_ref().and_then(CellRun::fig9)
 }
 
 /// Mean of the true contact force on the flat (from 1 s of tracking,
 /// outside the bump ± 0.5 s), N.
-pub(crate) fn true_flat_mean(r: &DeburrRun, f9: &Fig9) -> f64 {
+pub(crate) fn true_flat_mean(r: &CellRun, f9: &Fig9) -> f64 {
     let c = r.trace.column("true_force_n").unwrap_or_default();
     let v: Vec<f64> = r
         .tracking_rows()

@@ -66,8 +66,6 @@ use crate::robot::split::SplitArm;
 use crate::robot::{InnerLoop, Workcell};
 use crate::sensor::{ForceSensor, ForceSensorConfig};
 
-/// The multi-joint experiment, where it was first defined.
-pub use super::multijoint::{MultiJointConfig, multijoint_step};
 
 const CHECK: Check = Check::new("DeburrCell");
 
