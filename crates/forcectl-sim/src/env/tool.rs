@@ -9,7 +9,7 @@ use crate::env::geometry::Environment;
 /// (`flange · tool`) and its twist, and the wrench it returns at the tool's
 /// end is referred to the flange (moment `m + r × f`, `r` from flange to
 /// tool end), where the arm's chain, its Jacobian and the wrist sensor are.
-/// Build the [`Workcell`] on a chain whose TCP is the flange.
+/// Build the [`Workcell`](crate::robot::Workcell) on a chain whose TCP is the flange.
 #[derive(Debug)]
 pub struct ToolOnFlange<E> {
     env: E,

@@ -10,7 +10,7 @@ use crate::robot::{Encoder, InnerLoopConfig, Mapping, Mode};
 /// The RIKO axis CPU's position loop: every joint tuned to the same
 /// closed-loop natural frequency `omega` and damping ratio `zeta` on its
 /// rigid inertia `J_i = M_i + B_i` (link plus motor through the gear):
-/// `K_p,i = ω² J_i`, `K_d,i = 2 ζ ω J_i` (ASSUMED; seed 1 gives the drive
+/// `K_p,i = ω² J_i`, `K_d,i = 2 ζ ω J_i` (ASSUMED; Nemec & Zlajpah 1994 gives the drive
 /// of joint 3, not the servo gains of the arm, and assumes "all subsystems
 /// are tuned using inner position and velocity controller to have equal
 /// close loop dynamic properties", §2.2).
@@ -65,13 +65,13 @@ impl RikoServo {
         1.0 / (n.transpose() * c * n)[0]
     }
 
-    /// The force loop's plant along one direction as seed 1 §2.2 reduces
+    /// The force loop's plant along one direction as Nemec & Zlajpah 1994 §2.2 reduces
     /// it to one joint (eq. 15): the servo from set-point to position,
     /// `G1/(1 + k_c G2) = ω² / (s² + 2ζω s + ω² (1 + ρ))` with `ρ = k_c/K_p`
     /// the contact's stiffness over the servo's (the contact pushes the
     /// servo back), a zero-order hold at the main period and the loop delay
-    /// `z⁻ᵈ`, `d = exchange_delay + 1` (seed 1 §3: 20 ms), as
-    /// [`joint_loop_tf`](crate::design::joint_loop_tf) builds it for seed 1's
+    /// `z⁻ᵈ`, `d = exchange_delay + 1` (Nemec & Zlajpah 1994 §3: 20 ms), as
+    /// [`joint_loop_tf`](crate::design::joint_loop_tf) builds it for Nemec & Zlajpah's
     /// joint.
     pub fn loop_tf(&self, timing: &TimingConfig, rho: f64) -> crate::design::DiscreteTf {
         let (w, z) = (self.omega, self.zeta);
@@ -86,7 +86,7 @@ impl RikoServo {
     }
 }
 
-/// The root-locus design of a force loop on [`RikoServo::loop_tf`] (seed 1
+/// The root-locus design of a force loop on [`RikoServo::loop_tf`] (Nemec & Zlajpah 1994
 /// §2.1 applied along one direction, eq. 15).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ServoDesign {

@@ -43,11 +43,11 @@ pub struct Snapshot<const M: usize> {
     pub channels: SVector<f64, M>,
 }
 
-/// The robot side of seed 1's split controller around a [`Workcell`] (see
+/// The robot side of Nemec & Zlajpah's split controller around a [`Workcell`] (see
 /// the [module docs](self)): [`SplitArm::snapshot`] advances the plant to
 /// the next main tick and returns what the main CPU reads;
 /// [`SplitArm::command`] takes the main tick's flange pose, turns it into
-/// joint set-points (seed 1 eq. 3) and hands them to the axis CPU. Call the
+/// joint set-points (Nemec & Zlajpah 1994 eq. 3) and hands them to the axis CPU. Call the
 /// two alternately.
 #[derive(Debug)]
 pub struct SplitArm<E, const M: usize> {

@@ -22,7 +22,7 @@
 //! - **Split controller** ([`SplitArm`], seed 1 §3 and Fig. 7): the main CPU
 //!   every 10 ms hands a flange pose to the robot's kinematic transformation
 //!   (seed 1 eq. 3: inverse kinematics into joint set-points), which passes
-//!   through the core's [`AxisLink`] (one main tick of exchange delay and the
+//!   through the core's [`AxisLink`](forcectl::timing::AxisLink) (one main tick of exchange delay and the
 //!   cubic interpolation: 20 ms of loop delay) to the axis CPU every 1.6 ms.
 //!   The axis CPU's position loop is the simulator's Jacobian-inverse
 //!   absolute-position loop on the motor encoders, fed the pose of the

@@ -23,7 +23,7 @@ use crate::trace::Trace;
 const CHECK: Check = Check::new("MultiJointConfig");
 
 /// A force step along the tool's normal on the multi-joint arm against the
-/// single-joint design of seed 1 §2.1–2.2 ([`multijoint_step`]).
+/// single-joint design of Nemec & Zlajpah 1994 §2.1–2.2 ([`multijoint_step`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MultiJointConfig {
     /// The force step, N (from 0: the tool rests on the edge, touching).
@@ -36,7 +36,7 @@ pub struct MultiJointConfig {
     pub xi: f64,
     /// The damping ratio the single joint is designed for.
     pub zeta: f64,
-    /// The joint of the single-joint design (0-based; seed 1's is the third).
+    /// The joint of the single-joint design (0-based; Nemec & Zlajpah's is the third).
     pub joint: usize,
 }
 
@@ -51,7 +51,7 @@ impl Default for MultiJointConfig {
 /// What [`multijoint_step`] found.
 #[derive(Clone, Debug)]
 pub struct MultiJointResult {
-    /// Seed 1 eq. 13: the joint stiffness matrix `K_sq = Jᵀ K_sc J` at
+    /// Nemec & Zlajpah 1994 eq. 13: the joint stiffness matrix `K_sq = Jᵀ K_sc J` at
     /// location 1, `K_sc` the contact's stiffness along the tool's normal,
     /// N m/rad.
     pub k_sq: Matrix6<f64>,
@@ -64,10 +64,10 @@ pub struct MultiJointResult {
     /// The contact stiffness along the normal `K_se`, N/m.
     pub k_se: f64,
     /// The single-joint design: joint `joint` with `K_sq,jj` as its
-    /// contact stiffness (seed 1 eq. 4 and 13 mapped to the joint).
+    /// contact stiffness (Nemec & Zlajpah 1994 eq. 4 and 13 mapped to the joint).
     pub single: ServoDesign,
     /// The loop gain of that design, `K_0 = K_f K_sq,jj`, used by the
-    /// Cartesian loop as `K_f = K_0 / K_se` (seed 1 eq. 14–15).
+    /// Cartesian loop as `K_f = K_0 / K_se` (Nemec & Zlajpah 1994 eq. 14–15).
     pub loop_gain: f64,
     /// The contact over the servo stiffness along the normal at the tool
     /// (the Cartesian counterpart of the joint's `ρ`).
@@ -132,7 +132,7 @@ pub enum MultiJointError {
 }
 
 /// Nemec & Zlajpah 1994 §2.2 on the RIKO-like arm: the force loop designed
-/// for one joint (the root locus of §2.1 on [`RikoServo::loop_tf`], the
+/// for one joint (the root locus of §2.1 on [`RikoServo::loop_tf`](crate::robot::riko::RikoServo::loop_tf), the
 /// contact stiffness mapped to the joint by eq. 13, `K_sq,jj`), then used for
 /// the whole arm along the tool's normal with the same loop gain (eq. 14–15:
 /// `K_f K_se = K_0`), a force step from touching, an ideal sensor. Returns
