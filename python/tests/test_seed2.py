@@ -93,7 +93,10 @@ def test_outer_laws_short_stroke() -> None:
 def test_seed2_arguments_are_checked() -> None:
     with pytest.raises(forcectl.ConfigError) as e:
         seed2.inner_loops(stroke=(0.16, 0.17, 0.0))
-    assert e.value.field == "stroke.speed"
+    assert (e.value.block, e.value.field) == ("Stroke", "speed")
+    with pytest.raises(forcectl.ConfigError) as e:
+        seed2.outer_laws(stroke=(0.1, 0.10005, 0.002))
+    assert (e.value.block, e.value.field, e.value.value) == ("Stroke", "length", pytest.approx(5e-5))
     with pytest.raises(forcectl.ConfigError) as e:
         seed2.polishing(stroke=(5.0, 5.01, 0.002))
     assert e.value.field == "y"

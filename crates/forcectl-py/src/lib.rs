@@ -18,6 +18,7 @@ mod errors;
 mod filters;
 mod laws;
 mod log;
+mod metrics;
 mod model;
 mod phase;
 mod seed2;
@@ -31,6 +32,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _forcectl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
+    metrics::register(m)?;
     m.add_class::<laws::PyIncrementalPi>()?;
     m.add_class::<laws::PyOuterLaw>()?;
     m.add_class::<filters::PyLowPass>()?;

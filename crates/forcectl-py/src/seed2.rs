@@ -4,7 +4,6 @@
 //! parallel), returned as dicts of NumPy columns and metrics.
 
 use forcectl_sim::env::geometry::Material;
-use forcectl_sim::metrics::{ForceMetrics, ImpactMetrics};
 use forcectl_sim::scenario::seed2::inner::{InnerProtocol, run_inner};
 use forcectl_sim::scenario::seed2::outer::{Derivative, OuterProtocol, run_outer};
 use forcectl_sim::scenario::seed2::polishing::{Polish, PolishProtocol, run_polishing};
@@ -16,6 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::errors::{self, IntoPy};
+use crate::metrics;
 
 impl<T> IntoPy<T> for Result<T, Seed2Error> {
     fn py_err(self, py: Python<'_>) -> PyResult<T> {
@@ -54,21 +54,11 @@ fn material(name: &str, block: &str) -> PyResult<Material> {
     }
 }
 
-/// The stroke `(from, to, speed)` (m, m, m/s) over `default`, checked.
-fn stroke(py: Python<'_>, block: &str, s: Option<(f64, f64, f64)>, default: Stroke) -> PyResult<Stroke> {
+/// The stroke `(from, to, speed)` (m, m, m/s) over `default`, checked by
+/// [`Stroke::new`].
+fn stroke(py: Python<'_>, s: Option<(f64, f64, f64)>, default: Stroke) -> PyResult<Stroke> {
     let Some((from, to, speed)) = s else { return Ok(default) };
-    for (field, v) in [("stroke.from", from), ("stroke.to", to)] {
-        if !v.is_finite() {
-            return Err(errors::argument(py, block, field, v, "must be finite (m)"));
-        }
-    }
-    if !(speed.is_finite() && speed > 0.0) {
-        return Err(errors::argument(py, block, "stroke.speed", speed, "must be finite and > 0 (m/s)"));
-    }
-    if (to - from).abs() < 1e-4 {
-        return Err(errors::argument(py, block, "stroke.to", to, "must be at least 0.1 mm from `stroke.from`"));
-    }
-    Ok(Stroke { from, to, speed })
+    Stroke::new(from, to, speed).map_err(|e| errors::config(py, &e))
 }
 
 fn positive(py: Python<'_>, block: &str, field: &str, v: f64) -> PyResult<f64> {
@@ -77,45 +67,6 @@ fn positive(py: Python<'_>, block: &str, field: &str, v: f64) -> PyResult<f64> {
 
 fn finite(py: Python<'_>, block: &str, field: &str, v: f64) -> PyResult<f64> {
     if v.is_finite() { Ok(v) } else { Err(errors::argument(py, block, field, v, "must be finite")) }
-}
-
-fn force_metrics<'py>(py: Python<'py>, m: &Option<ForceMetrics>) -> PyResult<Bound<'py, PyAny>> {
-    let Some(m) = m else { return Ok(py.None().into_bound(py)) };
-    let d = PyDict::new(py);
-    for (k, v) in [
-        ("force_ref", m.force_ref),
-        ("band", m.band),
-        ("duration", m.duration_s),
-        ("mean", m.mean),
-        ("std", m.std),
-        ("error_pct", m.error_pct),
-        ("max", m.max),
-        ("min", m.min),
-        ("below_per_minute", m.below_per_minute()),
-        ("above_per_minute", m.above_per_minute()),
-    ] {
-        d.set_item(k, v)?;
-    }
-    for (k, v) in [
-        ("samples", m.samples),
-        ("below", m.below),
-        ("above", m.above),
-        ("below_excursions", m.below_excursions),
-        ("above_excursions", m.above_excursions),
-    ] {
-        d.set_item(k, v)?;
-    }
-    Ok(d.into_any())
-}
-
-fn impact_metrics<'py>(py: Python<'py>, m: &Option<ImpactMetrics>) -> PyResult<Bound<'py, PyAny>> {
-    let Some(m) = m else { return Ok(py.None().into_bound(py)) };
-    let d = PyDict::new(py);
-    d.set_item("peak", m.peak)?;
-    d.set_item("overshoot_pct", m.overshoot_pct)?;
-    d.set_item("time_to_reference", m.time_to_reference.unwrap_or(f64::NAN))?;
-    d.set_item("settling_time", m.settling_time.unwrap_or(f64::NAN))?;
-    Ok(d.into_any())
 }
 
 fn outcome(o: &Outcome) -> &'static str {
@@ -140,11 +91,7 @@ fn event_name(k: &TaskEventKind) -> String {
 /// The record of a task: columns, events, outcome and its windows.
 fn task_dict<'py>(py: Python<'py>, r: &TaskResult) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let columns = PyDict::new(py);
-    for name in r.trace.names() {
-        columns.set_item(name, PyArray1::from_slice(py, r.column(name)))?;
-    }
-    d.set_item("columns", columns)?;
+    d.set_item("columns", metrics::columns(py, &r.trace)?)?;
     let events = PyList::empty(py);
     for e in &r.events {
         events.append((e.time_s, event_name(&e.kind)))?;
@@ -156,7 +103,7 @@ fn task_dict<'py>(py: Python<'py>, r: &TaskResult) -> PyResult<Bound<'py, PyDict
     d.set_item("contact_time", r.contact_time())?;
     d.set_item("contact_losses", r.contact_losses())?;
     d.set_item("emergency_stop", r.emergency_stop())?;
-    d.set_item("metrics", force_metrics(py, &r.tracking_metrics(PICK_BAND))?)?;
+    d.set_item("metrics", metrics::force(py, &r.tracking_metrics(PICK_BAND))?)?;
     Ok(d)
 }
 
@@ -185,7 +132,7 @@ pub(crate) fn seed2_inner<'py>(
         Length::Full => InnerProtocol::full(),
     };
     let p = InnerProtocol {
-        stroke: self::stroke(py, b, stroke, base.stroke)?,
+        stroke: self::stroke(py, stroke, base.stroke)?,
         plate_height: finite(py, b, "plate_height", plate_height)?,
         kp_position: positive(py, b, "kp_position", kp_position.unwrap_or(base.kp_position))?,
         kp_velocity: positive(py, b, "kp_velocity", kp_velocity.unwrap_or(base.kp_velocity))?,
@@ -237,7 +184,7 @@ pub(crate) fn seed2_outer<'py>(
         Length::Full => OuterProtocol::full(),
     };
     let p = OuterProtocol {
-        stroke: self::stroke(py, b, stroke, base.stroke)?,
+        stroke: self::stroke(py, stroke, base.stroke)?,
         material: self::material(material, b)?,
         force_ref: positive(py, b, "force_ref", force_ref.unwrap_or(base.force_ref))?,
     };
@@ -255,7 +202,7 @@ pub(crate) fn seed2_outer<'py>(
                 Derivative::AsPrinted => "as_printed",
             },
         )?;
-        d.set_item("impact", impact_metrics(py, &r.impact)?)?;
+        d.set_item("impact", metrics::impact(py, &r.impact)?)?;
         d.set_item("points", r.points().map(|p| p.to_vec()))?;
         d.set_item("total", r.total())?;
         out.append(d)?;
@@ -286,7 +233,7 @@ pub(crate) fn seed2_polishing<'py>(
     surface.height = finite(py, b, "height", height.unwrap_or(surface.height))?;
     surface.slope = finite(py, b, "slope", slope.unwrap_or(surface.slope))?;
     let p = PolishProtocol {
-        stroke: self::stroke(py, b, stroke, base.stroke)?,
+        stroke: self::stroke(py, stroke, base.stroke)?,
         surface,
         forces: [positive(py, b, "forces[0]", f0)?, positive(py, b, "forces[1]", f1)?],
         uncontrolled_force: positive(

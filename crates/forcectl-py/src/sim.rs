@@ -12,6 +12,7 @@ use pyo3::types::{PyComplex, PyDict};
 
 use crate::conv;
 use crate::errors::{self, IntoPy};
+use crate::metrics;
 
 /// Seconds to integer nanoseconds (rounded), refusing what does not fit.
 pub(crate) fn ns(py: Python<'_>, block: &str, field: &str, seconds: f64) -> PyResult<u64> {
@@ -342,13 +343,7 @@ pub(crate) fn scenario(
 }
 
 fn metrics_dict<'py>(py: Python<'py>, r: &StepResult) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let m = &r.metrics;
-    d.set_item("rise_time", m.rise_time.unwrap_or(f64::NAN))?;
-    d.set_item("overshoot_pct", m.overshoot_pct)?;
-    d.set_item("settling_time", m.settling_time.unwrap_or(f64::NAN))?;
-    d.set_item("steady_state_error", m.steady_state_error)?;
-    d.set_item("peak", m.peak)?;
+    let d = metrics::step(py, &r.metrics)?;
     d.set_item("max_force", r.max_force)?;
     d.set_item("contact_losses", r.contact_losses)?;
     Ok(d)
@@ -372,11 +367,7 @@ pub(crate) fn step_response<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let sc = scenario(py, plant, gain, stiffness, xi, force_ref, max_command, max_rate, duration, band)?;
     let r = py.detach(|| run_step(&sc)).py_err(py)?;
-    let d = PyDict::new(py);
-    for name in r.trace.names() {
-        let col = r.trace.column(name).unwrap_or_default();
-        d.set_item(name, PyArray1::from_slice(py, col))?;
-    }
+    let d = metrics::columns(py, &r.trace)?;
     d.set_item("metrics", metrics_dict(py, &r)?)?;
     Ok(d)
 }
@@ -414,13 +405,7 @@ pub(crate) fn step_metrics_of<'py>(
             "must differ from `initial`, with a sample at or after `t0`",
         ));
     };
-    let d = PyDict::new(py);
-    d.set_item("rise_time", m.rise_time.unwrap_or(f64::NAN))?;
-    d.set_item("overshoot_pct", m.overshoot_pct)?;
-    d.set_item("settling_time", m.settling_time.unwrap_or(f64::NAN))?;
-    d.set_item("steady_state_error", m.steady_state_error)?;
-    d.set_item("peak", m.peak)?;
-    Ok(d)
+    metrics::step(py, &m)
 }
 
 /// Contact losses in a sequence of contact flags.

@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{self, IntoPy};
+use crate::metrics;
 
 /// Seconds of a protocol time in ns.
 fn s(ns: u64) -> f64 {
@@ -18,11 +19,7 @@ fn s(ns: u64) -> f64 {
 /// The trace, the contact losses and the protocol's metrics of one run.
 fn run_dict<'py>(py: Python<'py>, r: &AdaptiveResult, test_step: bool) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let columns = PyDict::new(py);
-    for name in r.trace.names() {
-        columns.set_item(name, PyArray1::from_slice(py, r.column(name)))?;
-    }
-    d.set_item("columns", columns)?;
+    d.set_item("columns", metrics::columns(py, &r.trace)?)?;
     d.set_item("loss_times", PyArray1::from_slice(py, &r.loss_times_s))?;
     d.set_item("max_force", r.max_force)?;
     let change = s(stiffness::CHANGE_AT_NS);
@@ -37,12 +34,7 @@ fn run_dict<'py>(py: Python<'py>, r: &AdaptiveResult, test_step: bool) -> PyResu
     if test_step {
         let t0 = s(stiffness::TEST_AT_NS);
         let step = r.response(t0, end, stiffness::HELD_FORCE, stiffness::TEST_FORCE, 0.02);
-        let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
-        m.set_item("rise_time", opt(step.and_then(|x| x.rise_time)))?;
-        m.set_item("overshoot_pct", step.map_or(f64::NAN, |x| x.overshoot_pct))?;
-        m.set_item("settling_time", opt(step.and_then(|x| x.settling_time)))?;
-        m.set_item("steady_state_error", step.map_or(f64::NAN, |x| x.steady_state_error))?;
-        m.set_item("peak", step.map_or(f64::NAN, |x| x.peak))?;
+        metrics::step_into(&m, step.as_ref())?;
     }
     d.set_item("metrics", m)?;
     Ok(d)

@@ -22,6 +22,7 @@ _ArrayLike = Union[float, npt.ArrayLike]
 _PathLike = Union[str, "os.PathLike[str]"]
 
 __all__ = [
+    "ADAPTIVE_COLUMNS",
     "AdaptiveGain",
     "ConfigError",
     "DesignError",
@@ -37,9 +38,11 @@ __all__ = [
     "LowPass",
     "OuterLaw",
     "PhaseMachine",
+    "STEP_COLUMNS",
     "SplitJoint",
     "StateVariableFilter",
     "StiffnessEstimator",
+    "TASK_COLUMNS",
     "TfPlant",
     "__version__",
     "contact_losses",
@@ -57,6 +60,13 @@ __all__ = [
 ]
 
 __version__: str
+
+#: The trace columns of a contact task (``seed2_*``'s ``columns``), in order.
+TASK_COLUMNS: Tuple[str, ...]
+#: The trace columns of an adaptive run (``stiffness_change``'s ``columns``).
+ADAPTIVE_COLUMNS: Tuple[str, ...]
+#: The trace columns of a force step (``step_response``).
+STEP_COLUMNS: Tuple[str, ...]
 
 class ForcectlError(Exception):
     """Base class of every error raised by forcectl."""

@@ -8,6 +8,30 @@ import numpy as np
 import numpy.typing as npt
 
 
+#: Unit suffixes of the Rust trace columns, longest first: a column is
+#: ``<field>_<unit>`` (``force_ref_n``, ``kz_n_per_m``) or a bare field.
+_UNITS = ("_n_per_rad", "_rad_per_n", "_n_per_m", "_rad", "_n", "_m", "_s")
+
+#: Columns whose field name here is not the column's without its unit.
+_RENAMED = {"lambda": "forgetting"}
+
+
+def field_names(columns: Sequence[str]) -> Dict[str, str]:
+    """The field name of each Rust trace column (``_forcectl.TASK_COLUMNS``
+    and friends): the column without its unit suffix (``time_s`` → ``time``,
+    ``kz_n_per_m`` → ``kz``), ``lambda`` → ``forgetting``."""
+
+    def field(c: str) -> str:
+        if c in _RENAMED:
+            return _RENAMED[c]
+        for unit in _UNITS:
+            if c.endswith(unit):
+                return c[: -len(unit)]
+        return c
+
+    return {c: field(c) for c in columns}
+
+
 class Frame(Mapping[str, npt.NDArray[Any]]):
     """Arrays of equal length under names, readable as attributes.
 

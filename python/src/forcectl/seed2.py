@@ -28,7 +28,7 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from . import _forcectl
-from ._frame import Frame, Runs
+from ._frame import Frame, Runs, field_names
 
 __all__ = [
     "InnerLoops",
@@ -44,29 +44,7 @@ __all__ = [
 ]
 
 #: Trace columns of a Rust task record and their names here.
-_TASK_FIELDS = {
-    "time_s": "time",
-    "phase": "phase",
-    "force_ref_n": "force_ref",
-    "force_n": "force",
-    "true_force_n": "true_force",
-    "fx_n": "fx",
-    "fy_n": "fy",
-    "fz_n": "fz",
-    "x_m": "x",
-    "y_m": "y",
-    "z_m": "z",
-    "rot_x_rad": "rot_x",
-    "rot_y_rad": "rot_y",
-    "rot_z_rad": "rot_z",
-    "path_s_m": "path_s",
-    "command_n": "command",
-    "u_n": "u",
-    "gain_scale": "gain_scale",
-    "kz_n_per_m": "kz",
-    "active_k_n": "active_k",
-    "contact": "contact",
-}
+_TASK_FIELDS = field_names(_forcectl.TASK_COLUMNS)
 
 Stroke = Tuple[float, float, float]
 

@@ -18,7 +18,7 @@ from ._forcectl import (
     joint_loop_plant,
     seed1_joint_params,
 )
-from ._frame import Frame, Runs
+from ._frame import Frame, Runs, field_names
 
 __all__ = [
     "AdaptiveRun",
@@ -131,14 +131,8 @@ def step_response(
         band=band,
     )
     metrics = raw.pop("metrics")
-    arrays = {
-        "time": raw["time_s"],
-        "force_ref": raw["force_ref_n"],
-        "force": raw["force_n"],
-        "command": raw["command_rad"],
-        "position": raw["position_rad"],
-        "contact": raw["contact"] != 0.0,
-    }
+    arrays = {ours: raw[theirs] for theirs, ours in _STEP_FIELDS.items()}
+    arrays["contact"] = arrays["contact"] != 0.0
     return StepResponse(arrays, metrics)
 
 
@@ -179,20 +173,10 @@ def step_metrics(
 
 
 #: Trace columns of the Rust adaptive scenario and their names here.
-_ADAPTIVE_FIELDS = {
-    "time_s": "time",
-    "force_ref_n": "force_ref",
-    "force_n": "force",
-    "command_rad": "command",
-    "position_rad": "position",
-    "contact": "contact",
-    "stiffness_n_per_rad": "stiffness",
-    "estimate_n_per_rad": "estimate",
-    "gain_rad_per_n": "gain",
-    "lambda": "forgetting",
-    "covariance": "covariance",
-    "updating": "updating",
-}
+_ADAPTIVE_FIELDS = field_names(_forcectl.ADAPTIVE_COLUMNS)
+
+#: Trace columns of the Rust force step and their names here.
+_STEP_FIELDS = field_names(_forcectl.STEP_COLUMNS)
 
 
 class AdaptiveRun(Frame):

@@ -187,6 +187,21 @@ pub struct Stroke {
 }
 
 impl Stroke {
+    /// Shortest stroke [`Stroke::new`] accepts, m: 0.1 mm.
+    pub const MIN_LENGTH: f64 = 1e-4;
+
+    /// A stroke from `from` to `to` (m, finite) at `speed` (m/s, finite and
+    /// `> 0`), at least [`Stroke::MIN_LENGTH`] long. Errors name the field
+    /// (`length` for `|to − from|`) and the value.
+    pub fn new(from: f64, to: f64, speed: f64) -> Result<Self, ConfigError> {
+        const CHECK: forcectl::validate::Check = forcectl::validate::Check::new("Stroke");
+        let from = CHECK.finite("from", from)?;
+        let to = CHECK.finite("to", to)?;
+        let speed = CHECK.positive("speed", speed)?;
+        CHECK.rule("length", (to - from).abs(), forcectl::Rule::AtLeast(Self::MIN_LENGTH))?;
+        Ok(Self { from, to, speed })
+    }
+
     /// The path.
     pub fn line(&self) -> Line {
         Line::new(ur3::stroke_pose(self.from, ur3::STROKE_Z), ur3::stroke_pose(self.to, ur3::STROKE_Z))
