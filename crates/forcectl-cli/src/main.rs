@@ -117,7 +117,41 @@ Examples:
     /// Run an RRL task program (seed 1 Fig. 8) on a simulated robot.
     #[command(long_about = RUN_LONG_ABOUT, after_long_help = RUN_AFTER_LONG_HELP)]
     Run(RunArgs),
+    /// Run an RRL task or a constant-force hold on a robot: KUKA RSI or ABB EGM.
+    #[command(long_about = DRIVE_LONG_ABOUT)]
+    Drive(commands::drive::DriveArgs),
+    /// Serve a robot interface from the simulator on loopback: a test and demo tool.
+    #[command(long_about = EMULATE_LONG_ABOUT)]
+    Emulate(commands::emulate::EmulateArgs),
 }
+
+const DRIVE_LONG_ABOUT: &str = "\
+Runs an RRL task program (as forcectl run) or a constant-force hold on a robot through its
+external-control interface: KUKA RSI (XML over UDP, relative Cartesian corrections RKorr in the
+base frame, 4 or 12 ms) or ABB EGM (protobuf over UDP, position guidance). The force comes from
+an ATI Net F/T stream (--sensor netft://ADDR) or, on EGM, from the robot's measuredForce. Each
+cycle: wait for the robot's packet, read the newest force sample, run the interpreter's main tick,
+send the correction before the deadline. Packets from any address but --robot-addr are dropped.
+Lost, duplicated, reordered, late and malformed packets, a silent robot, a stale or jumping
+sensor and a correction beyond the limits each have a documented action (README, forcectl_link
+docs); Ctrl-C and every fault end the run with zero corrections sent and the reason printed.
+--dry-run answers with zero corrections while the controller runs: check signs and frames first.
+
+Examples:
+  forcectl drive --robot rsi --listen 127.0.0.1:49501 --robot-addr 127.0.0.1:49500 \\
+      --sensor netft://127.0.0.1:49502 --model riko --period-ms 12 --program models/programs/deburring.rrl
+  forcectl drive --robot egm --listen 127.0.0.1:49501 --robot-addr 127.0.0.1:49500 \\
+      --model ur3 --period-ms 8 --hold z=10N --hold-for 20";
+
+const EMULATE_LONG_ABOUT: &str = "\
+A test and demo tool, not a robot: serves KUKA RSI or ABB EGM from a simulated cell (the arm,
+the contact, the force sensor) at the interface's period on the loopback address, and with
+--sensor netft an ATI Net F/T stream of the cell's sensor, so that forcectl drive runs the whole
+cell on one machine. Faults can be injected at chosen cycles (--inject) to see the driver's
+handling.
+
+Example (beside the first forcectl drive example):
+  forcectl emulate --robot rsi --model riko --sensor netft --period-ms 12 --cycles 3000";
 
 const RUN_LONG_ABOUT: &str = "\
 Runs a task program written in the RRL subset of seed 1 (Fig. 8) on a simulated robot: the
@@ -282,6 +316,8 @@ fn main() -> ExitCode {
         Command::Design(args) => commands::design::run(&args),
         Command::Reproduce(args) => commands::reproduce::run(&args),
         Command::Run(args) => commands::run::run(&args),
+        Command::Drive(args) => commands::drive::run(&args),
+        Command::Emulate(args) => commands::emulate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

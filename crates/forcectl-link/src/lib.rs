@@ -11,9 +11,13 @@
 //! The driver loop and the robot emulators build on these codecs.
 
 pub mod egm;
+pub mod emulate;
+pub mod link;
 pub mod netft;
 pub mod pose;
 pub mod rsi;
+pub mod stats;
+pub mod transport;
 
 /// A packet that could not be read (or written).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]

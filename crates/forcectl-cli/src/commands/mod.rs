@@ -1,6 +1,9 @@
 //! The subcommands.
 
 pub(crate) mod design;
+pub(crate) mod drive;
+pub(crate) mod emulate;
+mod link_cell;
 pub(crate) mod reproduce;
 pub(crate) mod run;
 

@@ -1,0 +1,295 @@
+//! `forcectl drive`: an RRL task or a constant-force hold on a robot
+//! interface (KUKA RSI, ABB EGM), with the force from an ATI Net F/T stream
+//! or the robot's own force channel.
+//!
+//! The program runs through the same interpreter as `forcectl run`; the
+//! robot is a [`LinkRobot`] whose snapshot waits for the robot's packet and
+//! whose command is the interface's correction. A hold is a generated RRL
+//! program (approach taught location 1, CALIBRATE FS, FSEL on the cell's
+//! pressing axis, FTRACK the force UNTIL TIME). Ctrl-C and every fault end
+//! the run with zero corrections sent and the reason printed.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use forcectl_cli::program::exec::step;
+use forcectl_cli::program::{CellSpec, Interpreter, NullLogger, RunConfig, Status, check, parse};
+use forcectl_link::link::{Egm, Interface, Link, LinkConfig, NetFt, Rsi, StepLimits};
+use forcectl_link::netft::Scale;
+use forcectl_link::rsi::SenType;
+use forcectl_link::transport::Peer;
+
+use super::link_cell::{Cell, LinkRobot, Model, Spec};
+use crate::error::CliError;
+
+/// The robot interface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum RobotArg {
+    /// KUKA RobotSensorInterface: XML over UDP, relative Cartesian corrections (RKorr).
+    Rsi,
+    /// ABB Externally Guided Motion: protobuf over UDP, position guidance.
+    Egm,
+}
+
+/// Arguments of `forcectl drive`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct DriveArgs {
+    /// The robot interface.
+    #[arg(long, value_enum)]
+    pub(crate) robot: RobotArg,
+    /// The address the robot sends to (bound exactly, nothing else).
+    #[arg(long, value_name = "ADDR")]
+    pub(crate) listen: SocketAddr,
+    /// The robot's address: only its packets are read, the answers go there.
+    #[arg(long, value_name = "ADDR")]
+    pub(crate) robot_addr: SocketAddr,
+    /// An ATI Net F/T sensor, netft://HOST:PORT (its RDT port, 49152 on a real sensor).
+    #[arg(long, value_name = "netft://ADDR", value_parser = parse_netft)]
+    pub(crate) sensor: Option<SocketAddr>,
+    /// The local address of the sensor socket [default: the --listen host, any port].
+    #[arg(long, value_name = "ADDR")]
+    pub(crate) sensor_listen: Option<SocketAddr>,
+    /// The sensor's counts per N and per N m (its calibration's cfgcpf and cfgcpt).
+    #[arg(long, value_name = "CPF,CPT", default_value = "1000000,1000000", value_parser = parse_scale)]
+    pub(crate) counts: Scale,
+    /// The cell the program is written for: its taught locations, tool, sensor channels, tuning.
+    #[arg(long, value_enum)]
+    pub(crate) model: Model,
+    /// The RRL program to run.
+    #[arg(long, value_name = "FILE.rrl", conflicts_with = "hold", required_unless_present = "hold")]
+    pub(crate) program: Option<std::path::PathBuf>,
+    /// A constant force on the cell's pressing axis: riko y=FORCE N, ur3 z=FORCE N.
+    #[arg(long, value_name = "AXIS=FORCE N", value_parser = parse_hold)]
+    pub(crate) hold: Option<(char, f64)>,
+    /// How long the hold presses, s.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub(crate) hold_for: f64,
+    /// The robot's period, ms: 4 or 12 on RSI, the \SampleRate on EGM (the UR3 cell: 8).
+    #[arg(long, value_name = "MS")]
+    pub(crate) period_ms: u64,
+    /// RSI: the SENTYPE of the robot's RSI_EthernetConfig.xml.
+    #[arg(long, value_name = "NAME", default_value = "forcectl")]
+    pub(crate) sen_type: String,
+    /// Answer the robot with zero corrections while the controller runs (check signs first).
+    #[arg(long)]
+    pub(crate) dry_run: bool,
+    /// Largest flange speed a correction may ask for, mm/s (the per-cycle step limit is this times
+    /// the period; a larger step is cut, the robot slows).
+    #[arg(long, value_name = "MM/S", default_value_t = 1000.0)]
+    pub(crate) max_speed: f64,
+    /// Largest flange rotation speed a correction may ask for, deg/s.
+    #[arg(long, value_name = "DEG/S", default_value_t = 90.0)]
+    pub(crate) max_turn: f64,
+    /// Largest distance of the flange from where the run started, mm (beyond: stop with a fault).
+    #[arg(long, value_name = "MM", default_value_t = 500.0)]
+    pub(crate) max_offset: f64,
+    /// Stop after this many cycles.
+    #[arg(long, value_name = "N", default_value_t = 1_000_000)]
+    pub(crate) max_cycles: u64,
+}
+
+fn parse_netft(s: &str) -> Result<SocketAddr, String> {
+    let a = s.strip_prefix("netft://").ok_or_else(|| format!("'{s}': expected netft://HOST:PORT"))?;
+    a.parse().map_err(|e| format!("'{a}': {e} (expected an address such as 192.168.1.1:49152)"))
+}
+
+fn parse_scale(s: &str) -> Result<Scale, String> {
+    let (f, t) = s.split_once(',').ok_or_else(|| format!("'{s}': expected CPF,CPT"))?;
+    let num = |x: &str| x.trim().parse::<f64>().map_err(|_| format!("'{x}' is not a number"));
+    Scale::new(num(f)?, num(t)?).map_err(|e| e.to_string())
+}
+
+fn parse_hold(s: &str) -> Result<(char, f64), String> {
+    let (axis, force) = s.split_once('=').ok_or_else(|| format!("'{s}': expected AXIS=FORCE N, e.g. z=10N"))?;
+    let axis = match axis.trim() {
+        "x" => 'x',
+        "y" => 'y',
+        "z" => 'z',
+        a => return Err(format!("axis '{a}': expected x, y or z")),
+    };
+    let f = force.trim().trim_end_matches('N').trim();
+    let f: f64 = f.parse().map_err(|_| format!("'{force}': expected a force in N, e.g. 10N"))?;
+    if f.is_finite() && f > 0.0 { Ok((axis, f)) } else { Err(format!("the force must be > 0 N, got {f}")) }
+}
+
+/// The RRL program of a hold of `force` N along `axis` for `seconds` on `model`.
+pub(crate) fn hold_program(model: Model, axis: char, force: f64, seconds: f64) -> Result<String, CliError> {
+    let (pressing, fsel, offset, maxsp) = match model {
+        Model::Riko => ('y', "0 1 0 0 0 0", "0 -10 0", "1000 40"),
+        Model::Ur3 => ('z', "0 0 -3 0 0 0", "0 0 -10", "250 30"),
+    };
+    if axis != pressing {
+        return Err(CliError::Usage(format!(
+            "--hold {axis}=...: the {model:?} cell's sensor presses along {pressing}; give --hold {pressing}={force}N"
+        )));
+    }
+    let values = if pressing == 'y' { format!("0 {force} 0 0 0 0") } else { format!("0 0 {force} 0 0 0") };
+    Ok(format!(
+        "* constant-force hold: {force} N along {axis} for {seconds} s\nMAXSP = {maxsp}\nSPEED = 20\n\
+         APPRO TO 1 FOR {offset}\nCALIBRATE FS\nFSEL {fsel}\nFTRACK {values} UNTIL TIME {seconds}\n\
+         DEPART FOR {offset}\n"
+    ))
+}
+
+pub(crate) fn run(args: &DriveArgs) -> Result<(), CliError> {
+    let period_ns = args.period_ms.saturating_mul(1_000_000);
+    if period_ns == 0 {
+        return Err(CliError::Usage("--period-ms must be > 0".into()));
+    }
+    let source = match (&args.program, args.hold) {
+        (Some(p), _) => std::fs::read_to_string(p).map_err(|source| CliError::Io {
+            action: "read the program",
+            path: p.clone(),
+            source,
+        })?,
+        (None, Some((axis, f))) => hold_program(args.model, axis, f, args.hold_for)?,
+        (None, None) => return Err(CliError::Usage("give --program FILE.rrl or --hold AXIS=FORCE".into())),
+    };
+    if args.robot == RobotArg::Rsi && args.sensor.is_none() {
+        return Err(CliError::Usage(
+            "RSI has no force channel: give the force sensor with --sensor netft://ADDR".into(),
+        ));
+    }
+    let (_, spec) = Cell::new(args.model, period_ns)?;
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // A second handler cannot be installed (tests call run twice): the first one serves.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    }
+    let mut cfg = LinkConfig::for_period(Duration::from_nanos(period_ns));
+    let t = period_ns as f64 * 1e-9;
+    cfg.limits = StepLimits {
+        max_step: args.max_speed * 1e-3 * t,
+        max_rotation: args.max_turn.to_radians() * t,
+        max_offset: args.max_offset * 1e-3,
+    };
+    let robot = Peer::bind(args.listen, args.robot_addr).map_err(|e| bind_error(args.listen, e))?;
+    let sensor = match args.sensor {
+        Some(addr) => {
+            let local = args.sensor_listen.unwrap_or(SocketAddr::new(args.listen.ip(), 0));
+            Some(NetFt::new(Peer::bind(local, addr).map_err(|e| bind_error(local, e))?, args.counts))
+        }
+        None => None,
+    };
+    match args.robot {
+        RobotArg::Rsi => {
+            let t = SenType::new(&args.sen_type).map_err(|e| CliError::Usage(format!("--sen-type: {e}")))?;
+            let link = Link::new(Rsi::new(t, args.period_ms), robot, sensor, cfg)
+                .map_err(|e| CliError::Usage(e.to_string()))?;
+            drive_spec(link, &source, spec, args, interrupt)
+        }
+        RobotArg::Egm => {
+            let link = Link::new(Egm::new(), robot, sensor, cfg).map_err(|e| CliError::Usage(e.to_string()))?;
+            drive_spec(link, &source, spec, args, interrupt)
+        }
+    }
+}
+
+fn bind_error(addr: SocketAddr, e: std::io::Error) -> CliError {
+    CliError::Usage(format!("cannot bind {addr}: {e}; give an address of this machine that no other program uses"))
+}
+
+fn drive_spec<I: Interface>(
+    link: Link<I>,
+    source: &str,
+    spec: Spec,
+    args: &DriveArgs,
+    interrupt: Arc<AtomicBool>,
+) -> Result<(), CliError> {
+    match spec {
+        Spec::Riko(s, t) => drive(LinkRobot::<I, 3>::new(link, args.dry_run, interrupt), source, s, t, args),
+        Spec::Ur3(s, t) => drive(LinkRobot::<I, 6>::new(link, args.dry_run, interrupt), source, s, t, args),
+    }
+}
+
+fn drive<I: Interface, const M: usize>(
+    mut robot: LinkRobot<I, M>,
+    source: &str,
+    spec: CellSpec<M>,
+    tuning: RunConfig,
+    args: &DriveArgs,
+) -> Result<(), CliError> {
+    let program = parse(source).map_err(|e| CliError::Usage(format!("the program: {e}")))?;
+    let task = check(&program, &spec.info()).map_err(|e| CliError::Usage(format!("the program: {e}")))?;
+    let mut interp = Interpreter::new(&task, spec, tuning, args.period_ms * 1_000_000)?;
+    let mut log = NullLogger;
+    let mut ticks = 0u64;
+    let end: Result<&str, String> = loop {
+        let status = step(&mut interp, &mut robot, &mut log);
+        ticks += 1;
+        if let Some(f) = robot.fault {
+            break Err(f.to_string());
+        }
+        match status {
+            Err(e) => break Err(e.to_string()),
+            Ok(Status::Done) => break Ok("the program ended"),
+            Ok(Status::Running) if ticks >= args.max_cycles => break Ok("--max-cycles reached"),
+            Ok(Status::Running) => {}
+        }
+    };
+    let zeros = robot.link.stop(25);
+    let link = &robot.link;
+    let c = link.counters;
+    let l = &link.latency;
+    println!(
+        "forcectl drive: {} over {}, {} ms{}",
+        args.model_name(),
+        link.interface().name(),
+        args.period_ms,
+        if args.dry_run { ", dry run" } else { "" }
+    );
+    for t in interp.tracks() {
+        println!(
+            "FTRACK line {}: normal force mean {:.3} N, std {:.3} N, max {:.3} N, {} ticks tracking, {} contact losses",
+            t.line,
+            t.normal.mean,
+            t.normal.std(),
+            t.normal.max,
+            t.normal.n,
+            t.contact_losses
+        );
+    }
+    println!(
+        "cycles {}, lost {}, duplicated {}, reordered {}, malformed {}, strangers {}, sensor holds {}, sensor samples {}, \
+         sensor lost {}, corrections limited {}",
+        c.cycles,
+        c.lost,
+        c.duplicates,
+        c.reordered,
+        c.malformed,
+        link.strangers(),
+        c.sensor_holds,
+        c.sensor_samples,
+        c.sensor_lost,
+        c.limited
+    );
+    println!(
+        "latency receive-to-send p50 {} us, p99 {} us, max {} us; deadline misses {} of {} (deadline {} ms)",
+        l.quantile(0.5).as_micros(),
+        l.quantile(0.99).as_micros(),
+        l.max.as_micros(),
+        l.misses,
+        l.cycles,
+        link.config().deadline.as_millis()
+    );
+    println!(
+        "stopped: {}; {zeros} zero corrections sent",
+        match &end {
+            Ok(r) => r,
+            Err(r) => r.as_str(),
+        }
+    );
+    end.map(|_| ()).map_err(|r| CliError::Usage(format!("the run stopped: {r}")))
+}
+
+impl DriveArgs {
+    fn model_name(&self) -> &'static str {
+        match self.model {
+            Model::Riko => "riko",
+            Model::Ur3 => "ur3",
+        }
+    }
+}
