@@ -220,6 +220,7 @@ impl Emulator {
         let mut rdt = 0u32;
         let mut late_run = 0u64;
         let mut attached = false;
+        let mut last: Option<SimState> = None;
         let begin = Instant::now();
         let inj = self.inject;
         let at = |x: Option<u64>, k: u64| x == Some(k);
@@ -233,7 +234,13 @@ impl Emulator {
             if t0 > now {
                 std::thread::sleep(t0 - now);
             }
-            let s = sim.step();
+            // The robot stands still until the driver first answers: the
+            // simulation advances only from then on.
+            let s = match last {
+                Some(s) if !attached => s,
+                _ => sim.step(),
+            };
+            last = Some(s);
             let c = *commanded.get_or_insert(s.flange);
             let n = side.encode(k, &s, &mut out).map_err(std::io::Error::other)?;
             report.cycles += 1;
