@@ -1,10 +1,10 @@
 //! Seed 1's deburring program through `forcectl drive` ↔ `forcectl emulate`
 //! on loopback, over KUKA RSI and ABB EGM at 12 ms, against the same program
-//! run in process on the same cell: the normal force's mean and maximum
-//! within 10 %. The standard deviation is printed, not asserted: over the link
-//! it comes out about 20 % lower than in process (1.46-1.59 N against
-//! 1.85 N), a difference not yet explained. Every process is bounded in
-//! cycles, and killed after 120 s.
+//! run in process on the same cell: the normal force's mean, standard
+//! deviation and maximum within 10 % (with every answer in time the link
+//! run is the in-process run: 70.008 N, 1.848 N, 78.19 N both ways), and
+//! every cycle of the run answered within its 12 ms deadline. Every process
+//! is bounded in cycles, and killed after 120 s.
 
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -79,6 +79,7 @@ fn run_pair(robot: &str, base: u16, sensor: bool) -> String {
     }
     let (ok, out) = wait(drive.stdout(Stdio::piped()).spawn().unwrap(), Duration::from_secs(120));
     let (_, emu_out) = wait(emu, Duration::from_secs(60));
+    eprintln!("{emu_out}");
     assert!(ok, "drive failed:\n{out}\nemulator:\n{emu_out}");
     assert!(out.contains("stopped: the program ended"), "{out}");
     out
@@ -99,7 +100,7 @@ fn within(label: &str, link: (f64, f64, f64), reference: (f64, f64, f64)) {
         "{label}: link mean {:.3} std {:.3} max {:.3}; in process mean {:.3} std {:.3} max {:.3}",
         link.0, link.1, link.2, reference.0, reference.1, reference.2
     );
-    for (name, a, b) in [("mean", link.0, reference.0), ("max", link.2, reference.2)] {
+    for (name, a, b) in [("mean", link.0, reference.0), ("std", link.1, reference.1), ("max", link.2, reference.2)] {
         assert!((a - b).abs() <= 0.1 * b.abs(), "{label}: {name} {a} vs {b} in process");
     }
 }
@@ -109,7 +110,7 @@ fn deburring_over_rsi_matches_in_process() {
     let out = run_pair("rsi", 49610, true);
     eprintln!("{out}");
     within("rsi", stats(&out), in_process());
-    eprintln!("rsi deadline misses: {}", misses(&out));
+    assert_eq!(misses(&out), 0, "{out}");
 }
 
 #[test]
@@ -117,5 +118,5 @@ fn deburring_over_egm_matches_in_process() {
     let out = run_pair("egm", 49620, false);
     eprintln!("{out}");
     within("egm", stats(&out), in_process());
-    eprintln!("egm deadline misses: {}", misses(&out));
+    assert_eq!(misses(&out), 0, "{out}");
 }

@@ -3,8 +3,8 @@
 //!
 //! Each period the emulator advances the simulated robot one cycle
 //! ([`SimRobot::step`]), sends the robot's packet ([`RobotSide::encode`])
-//! and, with a sensor, one Net F/T record; waits until the end of the cycle
-//! for the answer, applies it ([`RobotSide::decode`]) to the commanded pose
+//! and, with a sensor, one Net F/T record; waits up to one period for the
+//! answer, applies it ([`RobotSide::decode`]) to the commanded pose
 //! and commands the simulated robot. A cycle without a valid answer in time
 //! is counted late, and the robot holds its commanded pose, as KUKA's and
 //! ABB's controllers do; after `max_late` late cycles in a row it stops, as
@@ -221,6 +221,7 @@ impl Emulator {
         let mut late_run = 0u64;
         let mut attached = false;
         let mut last: Option<SimState> = None;
+        let mut owed = false;
         let begin = Instant::now();
         let inj = self.inject;
         let at = |x: Option<u64>, k: u64| x == Some(k);
@@ -236,9 +237,15 @@ impl Emulator {
             }
             // The robot stands still until the driver first answers: the
             // simulation advances only from then on.
+            // Every step is followed by exactly one command (the simulated
+            // controllers take them alternately).
+            let stepped = attached || last.is_none();
             let s = match last {
-                Some(s) if !attached => s,
-                _ => sim.step(),
+                Some(s) if !stepped => s,
+                _ => {
+                    owed = true;
+                    sim.step()
+                }
             };
             last = Some(s);
             let c = *commanded.get_or_insert(s.flange);
@@ -289,8 +296,10 @@ impl Emulator {
                     self.robot.send(&b[..m])?;
                 }
             }
-            // The answer, until the end of the cycle.
-            let end = t0 + self.period;
+            // The answer, within one period of the packet leaving (a cycle
+            // that starts late, the emulator's own jitter, is not charged
+            // to the driver).
+            let end = Instant::now() + self.period;
             let want = side.seq(k);
             let mut got = false;
             let mut new_cmd = c;
@@ -315,17 +324,23 @@ impl Emulator {
                 let step = (new_cmd.translation.vector - c.translation.vector).norm();
                 report.max_step_nm = report.max_step_nm.max((step * 1e9) as u64);
                 commanded = Some(new_cmd);
-                sim.command(&new_cmd);
-            } else if attached || begin.elapsed() > self.attach {
-                report.late += 1;
-                late_run += 1;
-                sim.command(&c);
-                if self.max_late > 0 && late_run >= self.max_late {
-                    report.broke_off = true;
-                    break;
+                if owed {
+                    sim.command(&new_cmd);
+                    owed = false;
                 }
             } else {
-                sim.command(&c);
+                if owed && attached {
+                    sim.command(&c);
+                    owed = false;
+                }
+                if attached || begin.elapsed() > self.attach {
+                    report.late += 1;
+                    late_run += 1;
+                    if self.max_late > 0 && late_run >= self.max_late {
+                        report.broke_off = true;
+                        break;
+                    }
+                }
             }
         }
         Ok(report)

@@ -241,6 +241,9 @@ fn drive<I: Interface, const M: usize>(
         args.period_ms,
         if args.dry_run { ", dry run" } else { "" }
     );
+    for st in interp.steps() {
+        println!("step line {} {}: {:.3} s to {:.3} s", st.line, st.keyword, st.start_s, st.end_s);
+    }
     for t in interp.tracks() {
         println!(
             "FTRACK line {}: normal force mean {:.3} N, std {:.3} N, max {:.3} N, {} ticks tracking, {} contact losses",
