@@ -6,84 +6,12 @@
 //! every cycle of the run answered within its 12 ms deadline. Every process
 //! is bounded in cycles, and killed after 120 s.
 
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
-
 use forcectl_cli::program::cells::run_deburr;
 use forcectl_sim::scenario::deburr::{DeburrConfig, wrist_sensor};
 
-const BIN: &str = env!("CARGO_BIN_EXE_forcectl");
-const PROGRAM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/programs/deburring.rrl");
+mod link_common;
 
-fn wait(mut child: Child, limit: Duration) -> (bool, String) {
-    let end = Instant::now() + limit;
-    loop {
-        match child.try_wait() {
-            Ok(Some(status)) => {
-                let out = child.wait_with_output().map(|o| String::from_utf8_lossy(&o.stdout).into_owned());
-                return (status.success(), out.unwrap_or_default());
-            }
-            _ if Instant::now() > end => {
-                let _ = child.kill();
-                return (false, "killed after the time limit".into());
-            }
-            _ => std::thread::sleep(Duration::from_millis(50)),
-        }
-    }
-}
-
-/// `(mean, std, max)` of the first FTRACK line of `drive`'s output.
-fn stats(out: &str) -> (f64, f64, f64) {
-    let line = out.lines().find(|l| l.starts_with("FTRACK")).unwrap_or_else(|| panic!("no FTRACK line in:\n{out}"));
-    let num = |key: &str| -> f64 {
-        let rest = &line[line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len()..];
-        rest.split_whitespace().next().unwrap().parse().unwrap()
-    };
-    (num("mean "), num("std "), num("max "))
-}
-
-fn misses(out: &str) -> u64 {
-    let l = out.lines().find(|l| l.contains("deadline misses")).unwrap();
-    let rest = &l[l.find("deadline misses ").unwrap() + 16..];
-    rest.split_whitespace().next().unwrap().parse().unwrap()
-}
-
-fn run_pair(robot: &str, base: u16, sensor: bool) -> String {
-    let (robot_addr, drive_addr, sensor_addr) =
-        (format!("127.0.0.1:{base}"), format!("127.0.0.1:{}", base + 1), format!("127.0.0.1:{}", base + 2));
-    let mut emu = Command::new(BIN);
-    emu.args(["emulate", "--robot", robot, "--model", "riko", "--period-ms", "12", "--cycles", "2500"]).args([
-        "--listen",
-        &robot_addr,
-        "--drive-addr",
-        &drive_addr,
-        "--sensor-listen",
-        &sensor_addr,
-    ]);
-    if sensor {
-        emu.args(["--sensor", "netft"]);
-    }
-    let emu = emu.stdout(Stdio::piped()).spawn().unwrap();
-    std::thread::sleep(Duration::from_millis(300));
-    let mut drive = Command::new(BIN);
-    drive.args(["drive", "--robot", robot, "--model", "riko", "--period-ms", "12", "--max-cycles", "2400"]).args([
-        "--listen",
-        &drive_addr,
-        "--robot-addr",
-        &robot_addr,
-        "--program",
-        PROGRAM,
-    ]);
-    if sensor {
-        drive.args(["--sensor", &format!("netft://{sensor_addr}")]);
-    }
-    let (ok, out) = wait(drive.stdout(Stdio::piped()).spawn().unwrap(), Duration::from_secs(120));
-    let (_, emu_out) = wait(emu, Duration::from_secs(60));
-    eprintln!("{emu_out}");
-    assert!(ok, "drive failed:\n{out}\nemulator:\n{emu_out}");
-    assert!(out.contains("stopped: the program ended"), "{out}");
-    out
-}
+use link_common::{PROGRAM, misses, run_pair, stats};
 
 fn in_process() -> (f64, f64, f64) {
     let mut cfg = DeburrConfig { sensor: wrist_sensor(1), ..DeburrConfig::default() };

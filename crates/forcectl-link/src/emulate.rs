@@ -150,7 +150,7 @@ pub struct Inject {
     pub duplicate: Option<u64>,
     /// Send this cycle's packet after the next one's.
     pub reorder: Option<u64>,
-    /// Send this cycle's packet one and a half periods late.
+    /// End this cycle before its answer can come (the answer is late).
     pub late: Option<u64>,
     /// Stop sending robot packets from this cycle on.
     pub silent: Option<u64>,
@@ -285,9 +285,6 @@ impl Emulator {
                 {
                     st.send(&out[..n])?;
                 }
-                if at(inj.late, k) {
-                    std::thread::sleep(self.period * 3 / 2);
-                }
                 self.robot.send(&out[..n])?;
                 if at(inj.duplicate, k) {
                     self.robot.send(&out[..n])?;
@@ -299,7 +296,7 @@ impl Emulator {
             // The answer, within one period of the packet leaving (a cycle
             // that starts late, the emulator's own jitter, is not charged
             // to the driver).
-            let end = Instant::now() + self.period;
+            let end = if at(inj.late, k) { Instant::now() } else { Instant::now() + self.period };
             let want = side.seq(k);
             let mut got = false;
             let mut new_cmd = c;
