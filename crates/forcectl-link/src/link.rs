@@ -17,6 +17,7 @@
 //! | reordered packet | the sequence goes back | dropped unanswered (the robot has moved on), counted |
 //! | late cycle | the answer leaves more than `deadline` after the packet came | counted (`deadline misses`); [`Fault::LateCycles`] (stop) after `max_late` in a row |
 //! | robot stops sending | no valid packet for `silence` | [`Fault::RobotSilent`] (stop) |
+//! | sensor stream does not start | no sample yet | the start request is sent again every 25 cycles; [`Fault::SensorSilent`] after `sensor_stop` |
 //! | sensor stream stops | no new sample for `sensor_hold` | the robot is held (zero correction) while the controller runs; [`Fault::SensorSilent`] (stop) after `sensor_stop` |
 //! | sensor jumps | a channel changes by more than `sensor_jump` between samples | [`Fault::SensorJump`] (stop) |
 //! | correction too large | a step beyond `max_step` per cycle | the step is cut to `max_step` (the robot slows) |
@@ -560,6 +561,11 @@ impl<I: Interface> Link<I> {
             let mut wrench = state.force.unwrap_or([0.0; 6]);
             self.hold = false;
             if let Some(s) = self.sensor.as_mut() {
+                // Until the first sample: ask again every 25 cycles (a
+                // request sent before the sensor listened is lost).
+                if s.at.is_none() && self.counters.cycles % 25 == 0 {
+                    let _ = s.request(Command::StartRealtime);
+                }
                 s.poll(&mut self.counters, self.cfg.sensor_jump)?;
                 let age = now.saturating_duration_since(s.at.unwrap_or(self.started_at));
                 let first = self.cycle.is_none();

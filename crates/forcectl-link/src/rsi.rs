@@ -261,9 +261,13 @@ fn finite(raw: &[u8], what: &'static str) -> Result<f64, DecodeError> {
 /// Reads the six attributes `keys` of `e` into `out`; each must be present.
 fn six(e: &BytesStart<'_>, keys: &[&[u8]; 6], what: &'static str, out: &mut [f64; 6]) -> Result<(), DecodeError> {
     let mut seen = 0u8;
-    for a in e.attributes() {
+    for a in e.attributes().with_checks(false) {
         let a = a.map_err(|_| DecodeError::Malformed("attribute syntax"))?;
         if let Some(i) = keys.iter().position(|k| *k == a.key.as_ref()) {
+            // quick-xml's duplicate check allocates; this one does not.
+            if seen & (1 << i) != 0 {
+                return Err(DecodeError::Malformed("an attribute given twice"));
+            }
             out[i] = finite(&a.value, what)?;
             seen |= 1 << i;
         }
@@ -309,7 +313,7 @@ impl RobotDecoder {
                     have.1 = true;
                 }
                 (2, b"Delay", Item::Open(e)) => {
-                    for a in e.attributes() {
+                    for a in e.attributes().with_checks(false) {
                         let a = a.map_err(|_| DecodeError::Malformed("attribute syntax"))?;
                         if a.key.as_ref() == b"D" {
                             m.delay = number(&a.value, "Delay")?;
@@ -361,7 +365,7 @@ impl SensorDecoder {
         self.xml.walk(bytes, |depth, name, item| {
             match (depth, name, item) {
                 (1, b"Sen", Item::Open(e)) => {
-                    for a in e.attributes() {
+                    for a in e.attributes().with_checks(false) {
                         let a = a.map_err(|_| DecodeError::Malformed("attribute syntax"))?;
                         if a.key.as_ref() == b"Type" {
                             typed = &*a.value == sen_type.as_str().as_bytes();
@@ -543,6 +547,8 @@ mod tests {
         assert_eq!(d.decode(short.as_bytes()), Err(DecodeError::Missing("RIst")));
         assert!(d.decode(&KUKA_SAMPLE.as_bytes()[..100]).is_err());
         assert!(d.decode(b"<Sen Type=\"x\"></Sen>").is_err());
+        let twice = KUKA_SAMPLE.replacen(" Y=\"0.0\"", " X=\"1.0\"", 1);
+        assert_eq!(d.decode(twice.as_bytes()), Err(DecodeError::Malformed("an attribute given twice")));
         // And it still reads a good document after the faults.
         assert_eq!(d.decode(KUKA_SAMPLE.as_bytes()).unwrap().ipoc, 4_208_275);
     }
