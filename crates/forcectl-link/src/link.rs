@@ -16,7 +16,7 @@
 //! | duplicated packet | the sequence repeats | answered again with a hold (zero correction), no controller tick |
 //! | reordered packet | the sequence goes back | dropped unanswered (the robot has moved on), counted |
 //! | late cycle | the answer leaves more than `deadline` after the packet came | counted (`deadline misses`); [`Fault::LateCycles`] (stop) after `max_late` in a row |
-//! | robot stops sending | no valid packet for `silence` | [`Fault::RobotSilent`] (stop) |
+//! | robot stops sending | no valid packet for `silence` (the first one: `first_packet`) | [`Fault::RobotSilent`] (stop) |
 //! | sensor stream does not start | no sample yet | the start request is sent again every 25 cycles; [`Fault::SensorSilent`] after `sensor_stop` |
 //! | sensor stream stops | no new sample for `sensor_hold` | the robot is held (zero correction) while the controller runs; [`Fault::SensorSilent`] (stop) after `sensor_stop` |
 //! | sensor jumps | a channel changes by more than `sensor_jump` between samples | [`Fault::SensorJump`] (stop) |
@@ -266,6 +266,8 @@ pub struct LinkConfig {
     pub deadline: Duration,
     /// No valid robot packet for this long stops the link.
     pub silence: Duration,
+    /// The first packet may take this long (the robot's program starting).
+    pub first_packet: Duration,
     /// Largest gap of lost packets that is tolerated.
     pub max_lost: u64,
     /// Malformed packets in a row that stop the link.
@@ -284,7 +286,7 @@ pub struct LinkConfig {
 
 impl LinkConfig {
     /// Defaults for a robot period: deadline one period, silence 25 periods
-    /// (at least 100 ms), 5 lost, 10 malformed, 5 late, sensor hold after 3
+    /// (at least 100 ms), the first packet within 10 s, 5 lost, 10 malformed, 5 late, sensor hold after 3
     /// periods and stop after 25 (at least 100 ms), jump 200 N.
     pub fn for_period(period: Duration) -> Self {
         let floor = Duration::from_millis(100);
@@ -292,6 +294,7 @@ impl LinkConfig {
             period,
             deadline: period,
             silence: (period * 25).max(floor),
+            first_packet: Duration::from_secs(10),
             max_lost: 5,
             max_malformed: 10,
             max_late: 5,
@@ -517,7 +520,10 @@ impl<I: Interface> Link<I> {
         }
         // Each pass consumes one datagram or ends at the silence deadline.
         for _ in 0..100_000 {
-            let deadline = self.last_valid + self.cfg.silence;
+            let deadline = match self.cycle {
+                None => self.started_at + self.cfg.first_packet,
+                Some(_) => self.last_valid + self.cfg.silence,
+            };
             let got = self.robot.recv_until(deadline, false).map_err(|e| Fault::Io(e.kind()))?;
             let now = Instant::now();
             if !got {
