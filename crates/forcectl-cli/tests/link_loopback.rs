@@ -11,13 +11,16 @@ use forcectl_sim::scenario::deburr::{DeburrConfig, wrist_sensor};
 
 mod link_common;
 
-use link_common::{PROGRAM, misses, run_pair, stats};
+use link_common::{BIN, PROGRAM, misses, pair_with, run_pair, stats};
 
 fn in_process() -> (f64, f64, f64) {
+    in_process_of(&std::fs::read_to_string(PROGRAM).unwrap())
+}
+
+fn in_process_of(source: &str) -> (f64, f64, f64) {
     let mut cfg = DeburrConfig { sensor: wrist_sensor(1), ..DeburrConfig::default() };
     cfg.timing.main_period_ns = 12_000_000;
-    let source = std::fs::read_to_string(PROGRAM).unwrap();
-    let run = run_deburr(&source, &cfg).unwrap();
+    let run = run_deburr(source, &cfg).unwrap();
     run.result.unwrap();
     let n = run.tracks[0].normal;
     (n.mean, n.std(), n.max)
@@ -47,4 +50,34 @@ fn deburring_over_egm_matches_in_process() {
     eprintln!("{out}");
     within("egm", stats(&out), in_process());
     assert_eq!(misses(&out), 0, "{out}");
+}
+
+/// The program `--hold y=70N --hold-for 5` generates.
+fn hold_source() -> String {
+    let out = std::process::Command::new(BIN)
+        .args(["drive", "--robot", "rsi", "--listen", "127.0.0.1:1", "--robot-addr", "127.0.0.1:2", "--model", "riko"])
+        .args(["--period-ms", "12", "--hold", "y=70N", "--hold-for", "5", "--print-program"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn hold(robot: &str, base: u16, sensor: bool) {
+    let task = ["--hold", "y=70N", "--hold-for", "5"];
+    let (ok, out, emu) = pair_with(robot, base, sensor, &["--cycles", "1500"], &["--max-cycles", "1400"], &task);
+    eprintln!("{out}\n{emu}");
+    assert!(ok && out.contains("stopped: the program ended"), "{out}");
+    within(&format!("hold over {robot}"), stats(&out), in_process_of(&hold_source()));
+    assert_eq!(misses(&out), 0, "{out}");
+}
+
+#[test]
+fn a_constant_force_hold_over_rsi_matches_in_process() {
+    hold("rsi", 49630, true);
+}
+
+#[test]
+fn a_constant_force_hold_over_egm_matches_in_process() {
+    hold("egm", 49640, false);
 }

@@ -85,6 +85,9 @@ pub(crate) struct DriveArgs {
     /// Largest distance of the flange from where the run started, mm (beyond: stop with a fault).
     #[arg(long, value_name = "MM", default_value_t = 500.0)]
     pub(crate) max_offset: f64,
+    /// Print the program --hold generates and exit.
+    #[arg(long, requires = "hold")]
+    pub(crate) print_program: bool,
     /// Stop after this many cycles.
     #[arg(long, value_name = "N", default_value_t = 1_000_000)]
     pub(crate) max_cycles: u64,
@@ -116,9 +119,11 @@ fn parse_hold(s: &str) -> Result<(char, f64), String> {
 
 /// The RRL program of a hold of `force` N along `axis` for `seconds` on `model`.
 pub(crate) fn hold_program(model: Model, axis: char, force: f64, seconds: f64) -> Result<String, CliError> {
-    let (pressing, fsel, offset, maxsp) = match model {
-        Model::Riko => ('y', "0 1 0 0 0 0", "0 -10 0", "1000 40"),
-        Model::Ur3 => ('z', "0 0 -3 0 0 0", "0 0 -10", "250 30"),
+    // Per cell: the pressing axis, its FSEL, the approach offset and speeds
+    // of the cell's own program (deburring.rrl with Fig. 8's tool, polishing.rrl).
+    let (pressing, fsel, offset, maxsp, tool) = match model {
+        Model::Riko => ('y', "0 1 0 0 0 0", "0 -10 0", "1000 40", "TCP 1 = 0 350 0 0 0 0\n"),
+        Model::Ur3 => ('z', "0 0 -3 0 0 0", "0 0 -10", "250 30", ""),
     };
     if axis != pressing {
         return Err(CliError::Usage(format!(
@@ -127,7 +132,7 @@ pub(crate) fn hold_program(model: Model, axis: char, force: f64, seconds: f64) -
     }
     let values = if pressing == 'y' { format!("0 {force} 0 0 0 0") } else { format!("0 0 {force} 0 0 0") };
     Ok(format!(
-        "* constant-force hold: {force} N along {axis} for {seconds} s\nMAXSP = {maxsp}\nSPEED = 20\n\
+        "* constant-force hold: {force} N along {axis} for {seconds} s\nMAXSP = {maxsp}\nSPEED = 20\n{tool}\
          APPRO TO 1 FOR {offset}\nCALIBRATE FS\nFSEL {fsel}\nFTRACK {values} UNTIL TIME {seconds}\n\
          DEPART FOR {offset}\n"
     ))
@@ -147,6 +152,10 @@ pub(crate) fn run(args: &DriveArgs) -> Result<(), CliError> {
         (None, Some((axis, f))) => hold_program(args.model, axis, f, args.hold_for)?,
         (None, None) => return Err(CliError::Usage("give --program FILE.rrl or --hold AXIS=FORCE".into())),
     };
+    if args.print_program {
+        print!("{source}");
+        return Ok(());
+    }
     if args.robot == RobotArg::Rsi && args.sensor.is_none() {
         return Err(CliError::Usage(
             "RSI has no force channel: give the force sensor with --sensor netft://ADDR".into(),

@@ -46,6 +46,19 @@ pub fn misses(out: &str) -> u64 {
 /// `base..base+3` with extra arguments; `(drive succeeded, drive's output,
 /// the emulator's output)`.
 pub fn pair(robot: &str, base: u16, sensor: bool, emu_extra: &[&str], drive_extra: &[&str]) -> (bool, String, String) {
+    let program = ["--program", PROGRAM];
+    pair_with(robot, base, sensor, emu_extra, drive_extra, &program)
+}
+
+/// [`pair`] with the task's arguments (`--program FILE` or `--hold ...`).
+pub fn pair_with(
+    robot: &str,
+    base: u16,
+    sensor: bool,
+    emu_extra: &[&str],
+    drive_extra: &[&str],
+    task: &[&str],
+) -> (bool, String, String) {
     let (robot_addr, drive_addr, sensor_addr) =
         (format!("127.0.0.1:{base}"), format!("127.0.0.1:{}", base + 1), format!("127.0.0.1:{}", base + 2));
     let mut emu = Command::new(BIN);
@@ -60,7 +73,8 @@ pub fn pair(robot: &str, base: u16, sensor: bool, emu_extra: &[&str], drive_extr
     let mut drive = Command::new(BIN);
     drive
         .args(["drive", "--robot", robot, "--model", "riko", "--period-ms", "12"])
-        .args(["--listen", &drive_addr, "--robot-addr", &robot_addr, "--program", PROGRAM])
+        .args(["--listen", &drive_addr, "--robot-addr", &robot_addr])
+        .args(task)
         .args(drive_extra);
     if sensor {
         drive.args(["--sensor", &format!("netft://{sensor_addr}")]);
