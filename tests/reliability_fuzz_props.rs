@@ -51,6 +51,16 @@ proptest! {
     fn rrl_claims_hold_for_arbitrary_text(data in vec(any::<u8>(), 0..512)) {
         harness::rrl::run(&data);
     }
+
+    /// The robot-link decoders (KUKA RSI, ABB EGM, ATI Net F/T): no panic,
+    /// recovery after a refused packet, accepted values finite, the EGM walk
+    /// agreeing with prost, RDT records exactly 36 bytes.
+    #[test]
+    fn link_decoder_claims_hold_for_arbitrary_packets(data in vec(any::<u8>(), 0..600)) {
+        harness::link::rsi(&data);
+        harness::link::egm(&data);
+        harness::link::netft(&data);
+    }
 }
 
 /// Every input of `fuzz/regressions/<target>/` through its target.

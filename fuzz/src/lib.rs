@@ -12,11 +12,14 @@
 //! - [`main_tick`]: conditioning → law → adaptation → guard → timing, the
 //!   whole main tick with the main → axis exchange;
 //! - [`phase`]: the task phase machine;
-//! - [`rrl`]: the RRL parser and checker of `forcectl run`.
+//! - [`rrl`]: the RRL parser and checker of `forcectl run`;
+//! - [`link`]: the robot-link decoders of `forcectl drive` (KUKA RSI, ABB
+//!   EGM, ATI Net F/T).
 //!
 //! [`decode`] holds the value distributions both share.
 
 pub mod decode;
+pub mod link;
 pub mod main_tick;
 pub mod phase;
 pub mod rrl;

@@ -23,7 +23,7 @@
 //! | correction too large | a step beyond `max_step` per cycle | the step is cut to `max_step` (the robot slows) |
 //! | correction too far | the flange more than `max_offset` from where the link started | [`Fault::CorrectionLimit`] (stop) |
 //!
-//! "Stop" means: [`Link::next`] or [`Link::answer`] returns the fault; the
+//! "Stop" means: [`Link::receive`] or [`Link::answer`] returns the fault; the
 //! caller then calls [`Link::stop`], which answers the robot's next packets
 //! with zero corrections (RSI: zero RKorr; EGM: the last commanded pose) for
 //! a bounded time, and reports. A packet is never acted on beyond its
@@ -510,7 +510,7 @@ impl<I: Interface> Link<I> {
     /// Waits for the robot's next packet (bounded by `silence`), reads the
     /// sensor, and returns the cycle for the controller. Handles duplicates,
     /// reordering, malformed packets and strangers itself (module docs).
-    pub fn next(&mut self) -> Result<Cycle, Fault> {
+    pub fn receive(&mut self) -> Result<Cycle, Fault> {
         if !self.answered
             && let Some(c) = self.cycle
         {
@@ -569,7 +569,7 @@ impl<I: Interface> Link<I> {
             if let Some(s) = self.sensor.as_mut() {
                 // Until the first sample: ask again every 25 cycles (a
                 // request sent before the sensor listened is lost).
-                if s.at.is_none() && self.counters.cycles % 25 == 0 {
+                if s.at.is_none() && self.counters.cycles.is_multiple_of(25) {
                     let _ = s.request(Command::StartRealtime);
                 }
                 s.poll(&mut self.counters, self.cfg.sensor_jump)?;
@@ -619,7 +619,7 @@ impl<I: Interface> Link<I> {
         };
         if let Some(g) = &goal {
             let off = (g.translation.vector - start.translation.vector).norm();
-            if !(off <= self.cfg.limits.max_offset) {
+            if off.is_nan() || off > self.cfg.limits.max_offset {
                 return Err(Fault::CorrectionLimit(off));
             }
         }

@@ -1,4 +1,4 @@
-//! The driver's cycle allocates nothing: 10^5 cycles of `Link::next` and
+//! The driver's cycle allocates nothing: 10^5 cycles of `Link::receive` and
 //! `Link::answer` against the emulator on loopback, over RSI with a Net F/T
 //! stream and over EGM with the robot's force channel, under the
 //! workspace's counting allocator (per thread: the emulator runs on its own
@@ -77,7 +77,7 @@ fn run<I: Interface>(interface: I, mut side: Box<dyn RobotSide + Send>, base: u1
     let mut allocations = 0;
     let mut cycles = 0;
     for k in 0..CYCLES {
-        let (a, c) = allocations_during(|| link.next());
+        let (a, c) = allocations_during(|| link.receive());
         let c = c.unwrap();
         // Press down 1 µm per cycle.
         let target = c.state.flange * Translation3::new(0.0, 0.0, -1e-6);

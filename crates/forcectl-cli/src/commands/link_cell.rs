@@ -161,7 +161,7 @@ impl<I: Interface, const M: usize> Robot<M> for LinkRobot<I, M> {
         if self.fault.is_some() {
             return self.last;
         }
-        match self.link.next() {
+        match self.link.receive() {
             Ok(c) => {
                 let t = c.index * self.period_ns;
                 self.last = Snapshot {

@@ -1,7 +1,7 @@
 //! Running `forcectl drive` against `forcectl emulate` on loopback, bounded
 //! in cycles and in time.
 
-#![allow(dead_code)]
+#![allow(dead_code, unreachable_pub)]
 
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
