@@ -8,6 +8,7 @@
 //! cargo bench --bench link
 //! ```
 
+use std::f64::consts::FRAC_1_SQRT_2;
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -43,7 +44,7 @@ fn egm(c: &mut Criterion) {
         seqno: 7,
         tm: 28,
         position: [445.1, -12.5, 890.0],
-        orientation: [0.0, 0.70710678, 0.70710678, 0.0],
+        orientation: [0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2, 0.0],
         joints: [0.1, -90.2, 90.3, 0.4, 0.5, 0.6],
         force: Some([1.0, 2.0, 70.0, 0.1, 0.2, 0.3]),
         inputs: 1,
@@ -55,7 +56,7 @@ fn egm(c: &mut Criterion) {
         b.iter(|| {
             let v = EgmDecoder.decode(black_box(&packet[..n])).unwrap();
             let p = v.position.unwrap();
-            enc.pose(v.seqno.unwrap(), 0, &p, &[0.0, 0.70710678, 0.70710678, 0.0], &mut out).unwrap()
+            enc.pose(v.seqno.unwrap(), 0, &p, &[0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2, 0.0], &mut out).unwrap()
         })
     });
 }
