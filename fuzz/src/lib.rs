@@ -14,11 +14,14 @@
 //! - [`phase`]: the task phase machine;
 //! - [`task_tick`]: the task tick, the main tick with the phases between
 //!   routing and law;
-//! - [`rrl`]: the RRL parser and checker of `forcectl run`.
+//! - [`rrl`]: the RRL parser and checker of `forcectl run`;
+//! - [`link`]: the robot-link decoders of `forcectl drive` (KUKA RSI, ABB
+//!   EGM, ATI Net F/T).
 //!
 //! [`decode`] holds the value distributions both share.
 
 pub mod decode;
+pub mod link;
 pub mod main_tick;
 pub mod phase;
 pub mod rrl;
