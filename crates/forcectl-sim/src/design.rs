@@ -417,6 +417,24 @@ impl GainSearch {
     }
 }
 
+/// Stability margins of a [`ForceLoop`] at one gain
+/// ([`ForceLoop::margins`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Margins {
+    /// Factor by which the gain can grow before a closed-loop pole reaches
+    /// the unit circle, `K_crit / K_f` (< 1: unstable already).
+    pub gain_margin: f64,
+    /// The critical gain `K_crit`, rad/N.
+    pub critical_gain: f64,
+    /// Frequency of the closed-loop pole on the unit circle at `K_crit`,
+    /// rad/s (`π/T` when it leaves through `z = −1`).
+    pub phase_crossover_rad_s: f64,
+    /// Phase margin, degrees; `None` if `|L|` does not fall through 1 below `π/T`.
+    pub phase_margin_deg: Option<f64>,
+    /// Frequency where `|L|` falls through 1, rad/s.
+    pub gain_crossover_rad_s: Option<f64>,
+}
+
 /// One point of a root locus.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LocusPoint {
@@ -544,6 +562,65 @@ impl ForceLoop {
             return Err(DesignError::NotInRange { what: "damping", lo: search.lo, hi: search.hi });
         }
         Ok(g)
+    }
+
+    /// The open loop `L(z) = K_f K_se (1 − ξ z⁻¹) N / ((1 − z⁻¹) D)` at `z`
+    /// for gain `gain`.
+    pub fn open_loop(&self, gain: f64, z: C64) -> C64 {
+        let zi = z.inv();
+        poly_eval_ascending(&self.b, zi) * gain / poly_eval_ascending(&self.a, zi)
+    }
+
+    /// The stability margins of the loop at gain `gain` (rad/N).
+    ///
+    /// The **gain margin** is read off the root locus, not off a phase
+    /// crossover: it is `K_crit / K_f` with `K_crit` the
+    /// [critical gain](Self::critical_gain), and its frequency is that of the
+    /// closed-loop pole on the unit circle at `K_crit`, `ω = |arg z| / T`.
+    /// Frequency-response tools look for the frequencies in `(0, π/T)` where
+    /// the phase of `L` crosses −180°; on the loop of Nemec & Zlajpah 1994
+    /// (the printed `G(z)`, 350 N/rad, ξ = 0.997) the pole leaves through
+    /// `z = −1`, where `L` is real and negative at the very end of the
+    /// frequency axis (`ω = π/T`) without its phase crossing −180° before:
+    /// python-control 0.10's `stability_margins` reports an infinite gain
+    /// margin there. At `z = −1` the gain margin is `1/|L(−1)|`, which the
+    /// tests check against the root-locus value.
+    ///
+    /// The **phase margin** is `180° + arg L(e^{jωT})` at the first frequency
+    /// where `|L|` falls through 1 (a logarithmic sweep of 2000 points over
+    /// `(10⁻⁶ π/T, π/T]`, then bisection); `None` if `|L|` stays above 1.
+    pub fn margins(&self, gain: f64, search: &GainSearch) -> Result<Margins, DesignError> {
+        let critical = self.critical_gain(search)?;
+        let pole = self.poles(critical)?.first().copied().unwrap_or_default();
+        let t = self.plant.period_s();
+        let at = |w: f64| self.open_loop(gain, C64::from_polar(1.0, w * t));
+        let nyquist = std::f64::consts::PI / t;
+        let points = 2000;
+        let w_of = |i: usize| nyquist * 1e-6f64.powf(1.0 - i as f64 / (points - 1) as f64);
+        let mut phase = None;
+        let mut prev = w_of(0);
+        for i in 1..points {
+            let w = w_of(i);
+            if at(w).norm() <= 1.0 && at(prev).norm() > 1.0 {
+                let (mut lo, mut hi) = (prev, w);
+                // At most ~60 halvings of a bracket of relative width 1 %.
+                while hi - lo > 1e-12 * hi {
+                    let mid = 0.5 * (lo + hi);
+                    if at(mid).norm() > 1.0 { lo = mid } else { hi = mid }
+                }
+                let l = at(hi);
+                phase = Some((180.0 + l.arg().to_degrees(), hi));
+                break;
+            }
+            prev = w;
+        }
+        Ok(Margins {
+            gain_margin: critical / gain,
+            critical_gain: critical,
+            phase_crossover_rad_s: pole.arg().abs() / t,
+            phase_margin_deg: phase.map(|p| p.0),
+            gain_crossover_rad_s: phase.map(|p| p.1),
+        })
     }
 
     fn first_crossing(

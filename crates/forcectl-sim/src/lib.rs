@@ -31,6 +31,7 @@
 
 pub mod design;
 pub mod env;
+pub mod identify;
 pub mod metrics;
 pub mod plant;
 pub mod robot;

@@ -420,3 +420,31 @@ fn joint_model_design_numbers_agree_with_independent_checks() {
         eprintln!("joint model, {name}: critical K_f = {kc:.4e}, ζ=0.5 K_f = {kz:.4e}, ratio {:.3}", kc / kz);
     }
 }
+
+/// The gain margin of the loop of Nemec & Zlajpah 1994 (printed G(z),
+/// 350 N/rad, ξ = 0.997) at 0.06 rad/N: the root locus leaves the unit
+/// circle through z = −1, so the margin is 1/|L(−1)| and the critical gain
+/// has the closed form −2 D(−1) / (K_se (1 + ξ) N(−1)). python-control 0.10's
+/// `stability_margins` reports an infinite gain margin for this loop.
+#[test]
+fn gain_margin_of_the_1994_loop_is_finite_and_at_z_minus_1() {
+    use forcectl_sim::design::{C64, GainSearch, poly_eval_ascending};
+    let g = forcectl_sim::plant::TfPlant::seed1().tf();
+    let lp = forcectl_sim::design::ForceLoop::new(g.clone(), 350.0, 0.997).unwrap();
+    let m = lp.margins(0.06, &GainSearch::default()).unwrap();
+    let minus1 = C64::new(-1.0, 0.0);
+    let n = poly_eval_ascending(&g.num, minus1).re;
+    let d = poly_eval_ascending(&g.den, minus1).re;
+    let closed = -2.0 * d / (350.0 * 1.997 * n);
+    assert!((m.critical_gain / closed - 1.0).abs() < 1e-8, "{} vs {closed}", m.critical_gain);
+    let l = lp.open_loop(0.06, minus1);
+    assert!(l.re < 0.0 && l.im.abs() < 1e-12, "{l}");
+    assert!((m.gain_margin - 1.0 / l.norm()).abs() < 1e-6 * m.gain_margin, "{} vs {}", m.gain_margin, 1.0 / l.norm());
+    assert!((m.gain_margin - closed / 0.06).abs() < 1e-6, "{}", m.gain_margin);
+    assert!((m.phase_crossover_rad_s - std::f64::consts::PI / 0.01).abs() < 1e-6, "{}", m.phase_crossover_rad_s);
+    // Phase margin: |L| = 1 once; the phase there is 180° + arg L.
+    let (pm, wc) = (m.phase_margin_deg.unwrap(), m.gain_crossover_rad_s.unwrap());
+    let lc = lp.open_loop(0.06, C64::from_polar(1.0, wc * 0.01));
+    assert!((lc.norm() - 1.0).abs() < 1e-9 && (pm - (180.0 + lc.arg().to_degrees())).abs() < 1e-9);
+    assert!(pm > 0.0 && pm <= 180.0, "{pm}");
+}
