@@ -4,6 +4,8 @@
 //!   eq. 9, on seed 1's `G(z)` or on the joint model under the split timing.
 //! - [`adaptive`]: the core's composed controller with a fixed or adaptive
 //!   gain (seed 1 §2.3) on either plant while the contact stiffness changes.
+//! - [`excite`]: the identification experiment: a PRBS on the command in
+//!   contact, with the force sensor's noise, for [`crate::identify`].
 //! - [`delay`]: the effective delay of the split timing (seed 1 §3),
 //!   measured from a main-loop set-point step to the axis set-point.
 //! - [`critical`]: the root-locus design checked in the time domain, a fixed
@@ -24,6 +26,7 @@ pub mod adaptive;
 pub mod critical;
 pub mod deburr;
 pub mod delay;
+pub mod excite;
 pub mod faults;
 pub mod seed2;
 pub mod step;
@@ -35,5 +38,7 @@ pub use adaptive::{
     MainTickView, MainTiming, NOMINAL_STIFFNESS, Perturbation, ReferenceStep, Sample, Seed1Plant, StiffnessChange,
     Unperturbed, design_tf, run_adaptive, run_adaptive_with,
 };
-pub use step::{STEP_COLUMNS, SplitJoint, StepPlant, StepResult, StepScenario, run_step};
+pub use step::{
+    NoHook, STEP_COLUMNS, SplitJoint, StepHook, StepPlant, StepResult, StepScenario, run_step, run_step_with,
+};
 pub use stiffness::{ChangeOutcome, Experiment, LoopPoint, RiseOutcome, SweepRow, TestStep};

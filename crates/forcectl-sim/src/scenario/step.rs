@@ -131,6 +131,29 @@ pub struct StepResult {
     pub max_force: f64,
 }
 
+/// What a run of [`run_step_with`] may add to the loop at each main tick; the
+/// defaults add nothing ([`NoHook`], what [`run_step`] uses).
+pub trait StepHook {
+    /// The force the law sees, from the force at the tick (a sensor model's
+    /// noise, for example).
+    fn measure(&mut self, _time_ns: u64, force: f64) -> f64 {
+        force
+    }
+
+    /// The command applied to the plant, from the law's output `q_d` (an
+    /// identification experiment's excitation, for example). The law's own
+    /// state stays its output.
+    fn command(&mut self, _time_ns: u64, q_d: f64) -> f64 {
+        q_d
+    }
+}
+
+/// A [`StepHook`] that changes nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NoHook;
+
+impl StepHook for NoHook {}
+
 /// Trace column names of a [`StepResult`].
 pub const STEP_COLUMNS: [&str; 6] = ["time_s", "force_ref_n", "force_n", "command_rad", "position_rad", "contact"];
 
@@ -142,6 +165,12 @@ pub const STEP_COLUMNS: [&str; 6] = ["time_s", "force_ref_n", "force_n", "comman
 /// computes the input), and those of the blocks it builds (`IncrementalPi`,
 /// `Limiter`, `TimingConfig`, `Scheduler`, `JointPlant`, `AntiAlias`).
 pub fn run_step(sc: &StepScenario) -> Result<StepResult, ConfigError> {
+    run_step_with(sc, &mut NoHook)
+}
+
+/// [`run_step`] with a [`StepHook`] on the measured force and the applied
+/// command; the trace's `force_n` and `command_rad` are the hooked values.
+pub fn run_step_with(sc: &StepScenario, hook: &mut dyn StepHook) -> Result<StepResult, ConfigError> {
     CHECK.positive("stiffness", sc.stiffness)?;
     CHECK.positive("force_ref", sc.force_ref)?;
     CHECK.within("band", sc.band, Interval::open(0.0, 1.0))?;
@@ -163,7 +192,7 @@ pub fn run_step(sc: &StepScenario) -> Result<StepResult, ConfigError> {
         limits,
     })?;
     let contact = Contact::new(ContactConfig { stiffness: sc.stiffness, position: 0.0 })?;
-    let mut run = Run { pi, contact, trace: Trace::new(&STEP_COLUMNS), force_ref: sc.force_ref };
+    let mut run = Run { pi, contact, trace: Trace::new(&STEP_COLUMNS), force_ref: sc.force_ref, hook };
     match &sc.plant {
         StepPlant::Tf(p) => {
             if !p.is_strictly_proper() {
@@ -187,17 +216,20 @@ pub fn run_step(sc: &StepScenario) -> Result<StepResult, ConfigError> {
     Ok(StepResult { metrics, contact_losses: run.contact.losses(), max_force, trace: run.trace })
 }
 
-struct Run {
+struct Run<'h> {
     pi: IncrementalPi<f64, 1>,
     contact: Contact,
     trace: Trace,
     force_ref: f64,
+    hook: &'h mut dyn StepHook,
 }
 
-impl Run {
-    /// The law at one main tick: returns `q_d(k)` and records the row.
+impl Run<'_> {
+    /// The law at one main tick: returns the applied command and records the row.
     fn main_tick(&mut self, t_ns: u64, force: f64, position: f64) -> f64 {
+        let force = self.hook.measure(t_ns, force);
         let q_d = self.pi.step(&Vector1::new(self.force_ref - force))[0];
+        let q_d = self.hook.command(t_ns, q_d);
         let contact = if self.contact.in_contact() { 1.0 } else { 0.0 };
         self.trace.push(&[t_ns as f64 * 1e-9, self.force_ref, force, q_d, position, contact]);
         q_d
