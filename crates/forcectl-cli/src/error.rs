@@ -6,8 +6,10 @@ use std::path::PathBuf;
 use forcectl::ConfigError;
 use forcectl_cli::program::RunError;
 use forcectl_log::LogError;
+use forcectl_log::SeriesError;
 use forcectl_model::ModelError;
 use forcectl_sim::design::DesignError;
+use forcectl_sim::identify::IdentifyError;
 
 /// An error of a `forcectl` command. Its message says what failed and what
 /// to do; `main` prints it and exits with status 1.
@@ -32,6 +34,15 @@ pub(crate) enum CliError {
         /// The operating system's error.
         source: io::Error,
     },
+    /// The identification refused the data.
+    #[error("cannot identify the force loop: {0}")]
+    Identify(#[from] IdentifyError),
+    /// The log lacks what the identification needs.
+    #[error("cannot identify the force loop: {0}")]
+    Series(#[from] SeriesError),
+    /// The MCAP log could not be read.
+    #[error("cannot read the log: {0}")]
+    ReadLog(LogError),
     /// The MCAP log could not be written.
     #[error("cannot write the log: {0}")]
     Log(#[from] LogError),

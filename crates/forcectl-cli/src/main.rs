@@ -6,6 +6,8 @@
 //! - `forcectl reproduce`: runs every paper claim implemented so far and
 //!   prints one table (claim, the paper's figure, ours, verdict); writes the
 //!   table, plots, traces and an MCAP log into an output folder.
+//! - `forcectl identify`: the force loop's plant from a logged run (ARX with
+//!   delay and order selection), the design on it, a model file and a plot.
 //! - `forcectl run`: an RRL task program (seed 1 Fig. 8; the language is
 //!   [`forcectl_cli::program`]) on a simulated robot, logged to MCAP, paced
 //!   to its period on request.
@@ -114,10 +116,52 @@ Examples:
   cargo run --release -p forcectl-cli -- reproduce --out out"
     )]
     Reproduce(ReproduceArgs),
+    /// Identify the force loop's plant from a logged run and design the gain on it.
+    #[command(long_about = IDENTIFY_LONG_ABOUT, after_long_help = IDENTIFY_AFTER_LONG_HELP)]
+    Identify(IdentifyArgs),
     /// Run an RRL task program (seed 1 Fig. 8) on a simulated robot.
     #[command(long_about = RUN_LONG_ABOUT, after_long_help = RUN_AFTER_LONG_HELP)]
     Run(RunArgs),
 }
+
+const IDENTIFY_LONG_ABOUT: &str = "\
+Identifies the force loop's plant from a logged run and designs the gain on it, closing the loop
+of Nemec & Zlajpah 1994 (plant model -> root locus -> gain) from data instead of a typed-in G(z).
+
+From the MCAP log it reads one axis: the command, /controller u[axis] (the force law's output,
+rad for a joint, m for a Cartesian axis), and the force, /force conditioned[axis] (or measured[axis]
+when the log has no conditioned force), joined on their tick times, inside the excitation window
+(phase events 'excitation' and 'excitation end') when the log marks one. It fits the ARX model
+  A(z^-1) y(k) = z^-d B(z^-1) u(k) + c + e(k)
+by least squares for every delay d up to --max-delay and orders up to --max-order, refines each to
+the output-error model (Steiglitz-McBride; --arx keeps plain least squares), and keeps the one with
+the least Akaike criterion on the held-out last 30 % of the samples. It prints the delay, the
+coefficients with their 95 % intervals, poles, zeros, the simulation fit on the held-out part, and
+the design on the identified model: the critical gain (from the root locus), the gain for --zeta,
+the gain margin (the critical gain over the design gain, also when the locus leaves through z = -1,
+which frequency-response tools miss) and phase margin, and the adaptive law's K_0 = K_f K_se when
+the log gives the stiffness. --model writes the model as TOML (forcectl design --model reads it, and
+the Python module's forcectl.read_model); --plot draws measured against predicted force.
+
+--simulate makes the run first, in the simulator, and writes it to the log: a force step in
+contact on a plant of Nemec & Zlajpah 1994 (printed: the printed G(z) at 350 N/rad; joint: the joint
+under the split timing), then a maximum-length PRBS of --amplitude on the command for --duration,
+with the HEX-EB165-like sensor's noise (0.1 N) and resolution (0.05 N) on the measured force.
+
+A log the identification cannot use gets an error that says what to record instead: too short,
+no excitation (a constant command, or a model that reproduces under 50 % of the held-out force),
+a clipped force, no contact, or a missing channel or axis.";
+
+const IDENTIFY_AFTER_LONG_HELP: &str = "\
+Examples:
+  forcectl identify run.mcap --simulate printed --model identified.toml --plot fit.svg
+      a 10 s experiment on the printed G(z), identified: delay 1, critical gain ~0.224 rad/N
+  forcectl design --model identified.toml
+      the root locus and the gains of the identified model
+  forcectl identify run.mcap --simulate joint --amplitude 0.005
+      the joint under the split timing, a smaller excitation
+  forcectl identify deburr.mcap --axis 2 --max-delay 20
+      a log of forcectl run, its third force axis";
 
 const RUN_LONG_ABOUT: &str = "\
 Runs a task program written in the RRL subset of seed 1 (Fig. 8) on a simulated robot: the
@@ -210,6 +254,67 @@ pub(crate) struct RunArgs {
     pub(crate) seed: u64,
 }
 
+/// The plant of `forcectl identify --simulate`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum SimulateArg {
+    /// The printed G(z) of Nemec & Zlajpah 1994 at 350 N/rad: 30 N held at 0.06 rad/N, settled
+    /// 25 s, then a PRBS of +-1 rad.
+    Printed,
+    /// The joint of Nemec & Zlajpah 1994 under the split timing (20 ms loop delay) at 350 N/rad:
+    /// 30 N held at 1e-3 rad/N, then a PRBS of +-0.01 rad.
+    Joint,
+}
+
+/// Arguments of `forcectl identify`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct IdentifyArgs {
+    /// The MCAP log to identify from (with --simulate: to write first).
+    #[arg(value_name = "LOG.mcap")]
+    pub(crate) log: PathBuf,
+    /// Make the run in the simulator first and write it to LOG.mcap.
+    #[arg(long, value_enum)]
+    pub(crate) simulate: Option<SimulateArg>,
+    /// PRBS amplitude of --simulate, rad [default: 1 on printed, 0.01 on joint].
+    #[arg(long, value_name = "RAD", value_parser = positive, allow_negative_numbers = true)]
+    pub(crate) amplitude: Option<f64>,
+    /// Length of the excitation of --simulate, s [default: 10.23, one PRBS period of order 10].
+    #[arg(long, value_name = "S", value_parser = positive, allow_negative_numbers = true)]
+    pub(crate) duration: Option<f64>,
+    /// Force held during the excitation of --simulate, N [default: 30].
+    #[arg(long, value_name = "N", value_parser = positive, allow_negative_numbers = true)]
+    pub(crate) force: Option<f64>,
+    /// Seed of the simulated sensor's noise.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// The axis of the force task [default: the one whose command varies most].
+    #[arg(long, value_name = "N")]
+    pub(crate) axis: Option<usize>,
+    /// Largest order na = nb tried (1 to 8).
+    #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=8))]
+    pub(crate) max_order: u64,
+    /// Largest delay tried, samples (1 to 50).
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=50))]
+    pub(crate) max_delay: u64,
+    /// Samples with |force| at or below this are out of contact, N.
+    #[arg(long, value_name = "N", default_value_t = 0.5, value_parser = non_negative, allow_negative_numbers = true)]
+    pub(crate) contact_force: f64,
+    /// Plain ARX least squares instead of the output-error refinement.
+    #[arg(long)]
+    pub(crate) arx: bool,
+    /// Zero xi of the PI law of eq. 9 for the design, in [0, 1].
+    #[arg(long, value_name = "X", default_value_t = 0.997, value_parser = unit_interval, allow_negative_numbers = true)]
+    pub(crate) xi: f64,
+    /// Damping ratio of the dominant pair for the design gain, in (0, 1).
+    #[arg(long, value_name = "Z", default_value_t = 0.5, value_parser = open_unit_interval, allow_negative_numbers = true)]
+    pub(crate) zeta: f64,
+    /// Write the identified model as TOML.
+    #[arg(long, value_name = "FILE.toml")]
+    pub(crate) model: Option<PathBuf>,
+    /// Draw measured against predicted force on the held-out part as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub(crate) plot: Option<PathBuf>,
+}
+
 /// Arguments of `forcectl design`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct DesignArgs {
@@ -230,6 +335,10 @@ pub(crate) struct DesignArgs {
     /// Damping ratio of the dominant pair for the design gain, in (0, 1).
     #[arg(long, value_name = "Z", default_value_t = 0.5, value_parser = open_unit_interval, allow_negative_numbers = true)]
     pub(crate) zeta: f64,
+    /// Design on an identified model (the TOML of forcectl identify --model) instead of --plant;
+    /// its gain already contains the stiffness, so --kse is not used.
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["plant", "feedforward", "delay_ms", "kse"])]
+    pub(crate) model: Option<PathBuf>,
     /// Velocity feed-forward of the joint model (only with --plant joint) [default: ideal].
     #[arg(long, value_enum)]
     pub(crate) feedforward: Option<FeedForwardArg>,
@@ -281,6 +390,7 @@ fn main() -> ExitCode {
     let result: Result<(), CliError> = match cli.command {
         Command::Design(args) => commands::design::run(&args),
         Command::Reproduce(args) => commands::reproduce::run(&args),
+        Command::Identify(args) => commands::identify::run(&args),
         Command::Run(args) => commands::run::run(&args),
     };
     match result {

@@ -26,6 +26,8 @@
 //! - [`LogReader`] reads a log back into typed messages per channel and
 //!   reports a truncated file instead of failing on it; [`LogReader::stream`]
 //!   yields the messages one at a time for logs too long for memory.
+//! - [`LogReader::loop_series`] joins one axis's command and force for
+//!   identifying the force loop's plant ([`series`]).
 //!
 //! ```
 //! use forcectl_log::{Axes, ControllerSample, Event, LogReader, LogWriter};
@@ -50,6 +52,7 @@
 mod error;
 pub mod reader;
 pub mod schema;
+pub mod series;
 pub mod sink;
 pub mod writer;
 
@@ -59,5 +62,6 @@ pub use schema::{
     Axes, Channel, ChannelCounts, ControllerSample, Event, EventKind, ForceSample, JointSample, LogMessage, MAX_AXES,
     PoseSample, Quaternion, Stamped, Vector3,
 };
+pub use series::{ForceField, LoopSeries, SeriesError};
 pub use sink::{Dropped, LogSink, SinkReport};
 pub use writer::{LogWriter, WriterOptions};

@@ -669,6 +669,243 @@ fn steiglitz_mcbride(
     Some(model)
 }
 
+// ---------------------------------------------------------------------------
+// The model file.
+
+/// First line of a model file's `format` field.
+pub const MODEL_FORMAT: &str = "forcectl identified force-loop model, version 1";
+
+/// Where an identified model came from (the `[source]` table of a model file).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSource {
+    /// The log file.
+    pub log: String,
+    /// The axis of the force task.
+    pub axis: usize,
+    /// The command's channel and field, e.g. `/controller u[0]`.
+    pub command: String,
+    /// The force's channel and field, e.g. `/force measured[0]`.
+    pub force: String,
+    /// First sample's time, ns.
+    pub start_ns: u64,
+    /// Samples used (estimation, validation and the initial lags).
+    pub samples: usize,
+}
+
+/// An identified model as a TOML file: what `forcectl identify` writes and
+/// `forcectl design --model` and the Python module read.
+///
+/// ```toml
+/// format = "forcectl identified force-loop model, version 1"
+/// k_se = 350.2              # N per command unit, when the log had the position
+///
+/// [model]                   # A(z⁻¹) y = z⁻ᵈ B(z⁻¹) u + c
+/// method = "output-error"
+/// period_ns = 10000000
+/// delay = 1                 # d, samples
+/// a = [-1.45, 0.47]         # a1 … a_na
+/// b = [7.7, -6.5]           # b0 … b_{nb-1}
+/// offset = 0.76             # c
+/// noise_std = 0.099         # of the force, N
+///
+/// [uncertainty]             # of theta = [a…, b…, c]
+/// std = […]
+/// ci95_low = […]
+/// ci95_high = […]
+/// covariance = [[…], …]
+///
+/// [validation]
+/// fit_percent = 97.9        # simulation fit on the held-out part
+/// rms = 0.098               # one-step residual there, N
+/// aic = -1380.6
+/// estimation_rows = 687
+/// validation_rows = 300
+///
+/// [source]
+/// log = "run.mcap"
+/// …
+/// ```
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// [`MODEL_FORMAT`].
+    pub format: String,
+    /// The contact stiffness, force per command unit (N/rad for a joint),
+    /// when the log has the position; the adaptive law's `K_0 = K_f K_se`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_se: Option<f64>,
+    /// The model.
+    pub model: ModelTable,
+    /// Its uncertainty.
+    pub uncertainty: UncertaintyTable,
+    /// Its validation.
+    pub validation: ValidationTable,
+    /// Its source.
+    pub source: ModelSource,
+}
+
+/// The `[model]` table of a [`ModelFile`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelTable {
+    /// `"arx"` or `"output-error"`.
+    pub method: String,
+    /// Sampling period, ns.
+    pub period_ns: u64,
+    /// Delay `d`, samples.
+    pub delay: usize,
+    /// `a1 … a_na`.
+    pub a: Vec<f64>,
+    /// `b0 … b_{nb−1}`.
+    pub b: Vec<f64>,
+    /// Offset `c`.
+    pub offset: f64,
+    /// Standard deviation of the residual.
+    pub noise_std: f64,
+}
+
+/// The `[uncertainty]` table of a [`ModelFile`], over `θ = [a…, b…, c]`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintyTable {
+    /// Standard deviations.
+    pub std: Vec<f64>,
+    /// Lower ends of the 95 % intervals.
+    pub ci95_low: Vec<f64>,
+    /// Upper ends.
+    pub ci95_high: Vec<f64>,
+    /// The covariance, row by row.
+    pub covariance: Vec<Vec<f64>>,
+}
+
+/// The `[validation]` table of a [`ModelFile`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationTable {
+    /// Simulation fit on the held-out part, %.
+    pub fit_percent: f64,
+    /// RMS one-step residual there.
+    pub rms: f64,
+    /// `AIC_v`.
+    pub aic: f64,
+    /// Estimation rows.
+    pub estimation_rows: usize,
+    /// Validation rows.
+    pub validation_rows: usize,
+}
+
+impl ModelFile {
+    /// The file of `model` fitted by `method` from `source`.
+    pub fn new(model: &ArxModel, method: Method, k_se: Option<f64>, source: ModelSource) -> Self {
+        let ci = model.confidence_intervals();
+        let p = model.parameters();
+        Self {
+            format: MODEL_FORMAT.into(),
+            k_se,
+            model: ModelTable {
+                method: match method {
+                    Method::Arx => "arx".into(),
+                    Method::OutputError => "output-error".into(),
+                },
+                period_ns: model.period_ns,
+                delay: model.delay,
+                a: model.a.clone(),
+                b: model.b.clone(),
+                offset: model.offset,
+                noise_std: model.noise_variance.sqrt(),
+            },
+            uncertainty: UncertaintyTable {
+                std: model.std_errors(),
+                ci95_low: ci.iter().map(|c| c.0).collect(),
+                ci95_high: ci.iter().map(|c| c.1).collect(),
+                covariance: (0..p).map(|i| (0..p).map(|j| model.covariance[(i, j)]).collect()).collect(),
+            },
+            validation: ValidationTable {
+                fit_percent: model.validation_fit,
+                rms: model.validation_rms,
+                aic: model.aic,
+                estimation_rows: model.estimation_rows,
+                validation_rows: model.validation_rows,
+            },
+            source,
+        }
+    }
+
+    /// The TOML text.
+    pub fn to_toml(&self) -> String {
+        // Every field is a number, a string or an array of them: always
+        // serialisable.
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Reads and checks a model file's text.
+    pub fn from_toml(text: &str) -> Result<Self, IdentifyError> {
+        let f: Self = toml::from_str(text).map_err(|e| IdentifyError::BadData(format!("model file: {e}")))?;
+        if f.format != MODEL_FORMAT {
+            return Err(IdentifyError::BadData(format!(
+                "model file: format '{}', expected '{MODEL_FORMAT}' (write it with forcectl identify)",
+                f.format
+            )));
+        }
+        f.model()?;
+        Ok(f)
+    }
+
+    /// The model, checked: a delay ≥ 1, a period > 0, at least one
+    /// numerator coefficient, finite numbers, a covariance of the size of `θ`.
+    pub fn model(&self) -> Result<ArxModel, IdentifyError> {
+        let m = &self.model;
+        let bad = |what: String| Err(IdentifyError::BadData(format!("model file: {what}")));
+        if m.delay == 0 || m.period_ns == 0 || m.b.is_empty() {
+            return bad(format!(
+                "delay {}, period_ns {}, {} numerator coefficients: need delay >= 1, period_ns > 0 and at least one b",
+                m.delay,
+                m.period_ns,
+                m.b.len()
+            ));
+        }
+        if m.a.iter().chain(&m.b).chain([&m.offset]).any(|v| !v.is_finite()) {
+            return bad("a, b and offset must be finite numbers".into());
+        }
+        let p = self.uncertainty.covariance.len();
+        let want = m.a.len() + m.b.len();
+        if !(p == want || p == want + 1) || self.uncertainty.covariance.iter().any(|r| r.len() != p) {
+            return bad(format!("the covariance is not square of size {want} or {} (a, b and the offset)", want + 1));
+        }
+        Ok(ArxModel {
+            delay: m.delay,
+            a: m.a.clone(),
+            b: m.b.clone(),
+            offset: m.offset,
+            covariance: DMatrix::from_fn(p, p, |i, j| self.uncertainty.covariance[i][j]),
+            noise_variance: m.noise_std * m.noise_std,
+            period_ns: m.period_ns,
+            estimation_rows: self.validation.estimation_rows,
+            validation_rows: self.validation.validation_rows,
+            aic: self.validation.aic,
+            validation_fit: self.validation.fit_percent,
+            validation_rms: self.validation.rms,
+        })
+    }
+}
+
+/// The contact stiffness from a force and the position it follows: the
+/// slope of the least-squares line `y = K_se q + f0` over the finite pairs;
+/// `None` with fewer than 10 pairs or a constant position.
+pub fn contact_stiffness(position: &[f64], force: &[f64]) -> Option<f64> {
+    let pairs: Vec<(f64, f64)> =
+        position.iter().zip(force).filter(|(q, f)| q.is_finite() && f.is_finite()).map(|(&q, &f)| (q, f)).collect();
+    if pairs.len() < 10 {
+        return None;
+    }
+    let n = pairs.len() as f64;
+    let (mq, mf) = (pairs.iter().map(|p| p.0).sum::<f64>() / n, pairs.iter().map(|p| p.1).sum::<f64>() / n);
+    let sqq: f64 = pairs.iter().map(|p| (p.0 - mq) * (p.0 - mq)).sum();
+    let sqf: f64 = pairs.iter().map(|p| (p.0 - mq) * (p.1 - mf)).sum();
+    (sqq > 0.0).then(|| sqf / sqq)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,7 @@
 //! `forcectl design`: root-locus design of the force loop (seed 1 §2.1, Fig. 2).
 
 use forcectl_sim::design::{C64, DiscreteTf, ForceLoop, ForcePath, MAX_LOOP_DELAY_SAMPLES, joint_loop_tf};
+use forcectl_sim::identify::ModelFile;
 use forcectl_sim::plant::{JointParams, TfPlant};
 
 use super::sig;
@@ -13,8 +14,29 @@ use crate::{DesignArgs, FeedForwardArg, PlantArg};
 /// Seed 1's sampling time, ns.
 const PERIOD_NS: u64 = 10_000_000;
 
+/// The identified model of `--model`.
+fn read_model(path: &std::path::Path) -> Result<ModelFile, CliError> {
+    let text = std::fs::read_to_string(path).map_err(CliError::io("read the model file", path))?;
+    Ok(ModelFile::from_toml(&text)?)
+}
+
 /// The plant's `G(z)` and a one-line description of it.
 pub(crate) fn plant_tf(args: &DesignArgs) -> Result<(DiscreteTf, String), CliError> {
+    if let Some(path) = &args.model {
+        let f = read_model(path)?;
+        let m = f.model()?;
+        return Ok((
+            m.tf(),
+            format!(
+                "identified from {} (delay {}, na = {}, nb = {}, fit {:.1} %; force per command unit, K_se inside)",
+                f.source.log,
+                m.delay,
+                m.a.len(),
+                m.b.len(),
+                m.validation_fit
+            ),
+        ));
+    }
     let default_ms = match args.plant {
         PlantArg::Printed => 0.0,
         PlantArg::Joint => 20.0,
@@ -63,6 +85,17 @@ pub(crate) fn plant_tf(args: &DesignArgs) -> Result<(DiscreteTf, String), CliErr
     }
 }
 
+/// The margins as `design` and `identify` print them.
+pub(crate) fn margins_text(m: &forcectl_sim::design::Margins) -> String {
+    format!(
+        "gain margin {} ({:.1} dB) at {:.1} rad/s, phase margin {}",
+        sig(m.gain_margin, 4),
+        20.0 * m.gain_margin.log10(),
+        m.phase_crossover_rad_s,
+        m.phase_margin_deg.map_or("none".to_string(), |p| format!("{p:.1} deg"))
+    )
+}
+
 fn complex(z: C64) -> String {
     format!("{:.4}{:+.4}i", z.re, z.im)
 }
@@ -73,7 +106,10 @@ pub(crate) fn report(args: &DesignArgs, what: &str, s: &DesignSummary) -> String
     let pair = s.design_pair.map(|z| format!("  (dominant pair {} and its conjugate)", complex(z))).unwrap_or_default();
     [
         line("plant", what.to_string()),
-        line("K_se", format!("{} N/rad", args.kse)),
+        line(
+            "K_se",
+            if args.model.is_some() { "inside the identified model".into() } else { format!("{} N/rad", args.kse) },
+        ),
         line("xi", format!("{}", args.xi)),
         line(
             "critical gain",
@@ -101,7 +137,9 @@ pub(crate) fn run(args: &DesignArgs) -> Result<(), CliError> {
     for path in args.csv.iter().chain(&args.plot) {
         check_file(path)?;
     }
-    let lp = ForceLoop::new(g, args.kse, args.xi)?;
+    // An identified model is force per command unit: the stiffness is inside.
+    let k_se = if args.model.is_some() { 1.0 } else { args.kse };
+    let lp = ForceLoop::new(g, k_se, args.xi)?;
     let s = summarize(&lp, args.zeta)?;
     // Compute everything before writing anything.
     let mut files: Vec<(&std::path::Path, Vec<u8>)> = Vec::new();
@@ -117,6 +155,14 @@ pub(crate) fn run(args: &DesignArgs) -> Result<(), CliError> {
     let refs: Vec<(&std::path::Path, &[u8])> = files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
     write_files(&refs)?;
     print!("{}", report(args, &what, &s));
+    let m = lp.margins(s.design, &forcectl_sim::design::GainSearch::default())?;
+    println!("{:<22}{}", "margins", margins_text(&m));
+    if let Some(path) = &args.model {
+        match read_model(path)?.k_se {
+            Some(k) => println!("{:<22}{} = K_f K_se (K_se = {} from the log)", "K_0", sig(s.design * k, 4), sig(k, 4)),
+            None => println!("{:<22}needs K_se, which the model file does not have", "K_0"),
+        }
+    }
     for (p, _) in &files {
         println!("wrote {}", p.display());
     }
@@ -125,6 +171,9 @@ pub(crate) fn run(args: &DesignArgs) -> Result<(), CliError> {
 
 /// A short plot title.
 fn short(args: &DesignArgs) -> String {
+    if args.model.is_some() {
+        return format!("identified model, xi = {}", args.xi);
+    }
     let plant = match args.plant {
         PlantArg::Printed => "printed G(z)",
         PlantArg::Joint => "joint model",

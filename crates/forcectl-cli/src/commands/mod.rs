@@ -1,6 +1,7 @@
 //! The subcommands.
 
 pub(crate) mod design;
+pub(crate) mod identify;
 pub(crate) mod reproduce;
 pub(crate) mod run;
 
