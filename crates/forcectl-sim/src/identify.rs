@@ -445,6 +445,45 @@ pub fn identify(u: &[f64], y: &[f64], period_ns: u64, search: &ArxSearch) -> Res
     Ok(Identification { model, range: (lo, hi), validation_start: lo + split, candidates })
 }
 
+/// One candidate `(d, na, nb)` fitted without the search and without the
+/// data checks: the rows `max(na, d + nb − 1)..split` estimate, `split..n`
+/// validate, with `split = n − round(n · validation_fraction)`; for
+/// comparing one fit with another program's on the same rows.
+pub fn fit_orders(
+    u: &[f64],
+    y: &[f64],
+    period_ns: u64,
+    (d, na, nb): (usize, usize, usize),
+    search: &ArxSearch,
+) -> Result<ArxModel, IdentifyError> {
+    search.validate()?;
+    if u.len() != y.len() || d == 0 || na == 0 || nb == 0 {
+        return Err(IdentifyError::BadData(format!(
+            "{} command and {} force samples, orders ({d}, {na}, {nb}): need equal lengths and d, na, nb >= 1",
+            u.len(),
+            y.len()
+        )));
+    }
+    let n = y.len();
+    let lag = na.max(d + nb - 1);
+    let split = n - ((n as f64) * search.validation_fraction).round() as usize;
+    if split <= lag + na + nb + 1 || split >= n {
+        return Err(IdentifyError::TooShort {
+            samples: n,
+            seconds: n as f64 * period_ns as f64 * 1e-9,
+            period_ms: period_ns as f64 * 1e-6,
+            needed: (lag + 10 * (na + nb + 1)) * 2,
+            needed_seconds: ((lag + 10 * (na + nb + 1)) * 2) as f64 * period_ns as f64 * 1e-9,
+        });
+    }
+    let mut m =
+        fit(u, y, period_ns, (d, na, nb), search.offset, search.method, lag..split, split..n).ok_or_else(|| {
+            IdentifyError::NoExcitation { reason: "the regression is rank-deficient or the refinement diverged".into() }
+        })?;
+    m.validation_fit = fit_percent(&y[split..], &m.simulate(u, y, split));
+    Ok(m)
+}
+
 /// `100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖)`, %.
 pub fn fit_percent(y: &[f64], yhat: &[f64]) -> f64 {
     let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
