@@ -577,14 +577,16 @@ impl ForceLoop {
     /// crossover: it is `K_crit / K_f` with `K_crit` the
     /// [critical gain](Self::critical_gain), and its frequency is that of the
     /// closed-loop pole on the unit circle at `K_crit`, `ω = |arg z| / T`.
-    /// Frequency-response tools look for the frequencies in `(0, π/T)` where
+    /// Frequency-response tools look for the frequencies in `[0, π/T]` where
     /// the phase of `L` crosses −180°; on the loop of Nemec & Zlajpah 1994
-    /// (the printed `G(z)`, 350 N/rad, ξ = 0.997) the pole leaves through
-    /// `z = −1`, where `L` is real and negative at the very end of the
-    /// frequency axis (`ω = π/T`) without its phase crossing −180° before:
-    /// python-control 0.10's `stability_margins` reports an infinite gain
-    /// margin there. At `z = −1` the gain margin is `1/|L(−1)|`, which the
-    /// tests check against the root-locus value.
+    /// (the printed `G(z)`, 350 N/rad, ξ = 0.997, `K_f` = 0.06 rad/N) the
+    /// pole leaves through `z = −1`, where `L` is real and negative at the
+    /// very end of the frequency axis (`ω = π/T`): python-control 0.10.2's
+    /// `stability_margins` misses it and reports a gain margin of 2.7e-7 at
+    /// `ω = 0` (the PI's integrator) instead of 3.74 at 314 rad/s. At
+    /// `z = −1` the gain margin is `1/|L(−1)|`, which the tests check against
+    /// the root-locus value (and `python/tests/test_identify.py` against
+    /// python-control's own evaluation of `L(−1)`).
     ///
     /// The **phase margin** is `180° + arg L(e^{jωT})` at the first frequency
     /// where `|L|` falls through 1 (a logarithmic sweep of 2000 points over

@@ -424,8 +424,9 @@ fn joint_model_design_numbers_agree_with_independent_checks() {
 /// The gain margin of the loop of Nemec & Zlajpah 1994 (printed G(z),
 /// 350 N/rad, ξ = 0.997) at 0.06 rad/N: the root locus leaves the unit
 /// circle through z = −1, so the margin is 1/|L(−1)| and the critical gain
-/// has the closed form −2 D(−1) / (K_se (1 + ξ) N(−1)). python-control 0.10's
-/// `stability_margins` reports an infinite gain margin for this loop.
+/// has the closed form −2 D(−1) / (K_se (1 + ξ) N(−1)): gain margin 3.74 at
+/// 314 rad/s, where python-control 0.10.2's `stability_margins` reports
+/// 2.7e-7 at ω = 0.
 #[test]
 fn gain_margin_of_the_1994_loop_is_finite_and_at_z_minus_1() {
     use forcectl_sim::design::{C64, GainSearch, poly_eval_ascending};
