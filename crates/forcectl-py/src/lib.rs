@@ -16,6 +16,7 @@ mod controller;
 mod conv;
 mod errors;
 mod filters;
+mod identify;
 mod laws;
 mod log;
 mod model;
@@ -57,6 +58,9 @@ fn _forcectl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(seed2::seed2_polishing, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_step, m)?)?;
     m.add_function(wrap_pyfunction!(model::load_joint_params, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::identify_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::identify_log, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::read_model, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

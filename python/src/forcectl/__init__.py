@@ -39,6 +39,7 @@ from ._forcectl import (
     seed1_joint_params,
 )
 from ._frame import Frame, Runs
+from ._identify import IdentifiedModel, identify, read_model
 from .interop import closed_loop, open_loop, to_transfer_function
 from .log import Log, read_log
 from .sim import AdaptiveRun, StepResponse, StiffnessChange, step_metrics, step_response, stiffness_change
@@ -54,6 +55,7 @@ __all__ = [
     "ForceLoop",
     "ForcectlError",
     "Frame",
+    "IdentifiedModel",
     "IncrementalPi",
     "JointPlant",
     "Log",
@@ -74,10 +76,12 @@ __all__ = [
     "__version__",
     "closed_loop",
     "contact_losses",
+    "identify",
     "interop",
     "joint_loop_plant",
     "load_joint_params",
     "log",
+    "read_model",
     "open_loop",
     "plot",
     "read_log",

@@ -43,8 +43,11 @@ __all__ = [
     "TfPlant",
     "__version__",
     "contact_losses",
+    "identify_arrays",
+    "identify_log",
     "joint_loop_plant",
     "load_joint_params",
+    "read_model",
     "read_log",
     "seed1_joint_params",
     "seed2_inner",
@@ -1047,3 +1050,39 @@ def sweep_step(
     single: bool = False,
 ) -> Dict[str, Any]:
     """The batched sweep on flat per-run arrays (use :func:`forcectl.sweep`)."""
+
+def identify_arrays(
+    u: Sequence[float],
+    y: Sequence[float],
+    *,
+    period: float,
+    orders: Optional[Tuple[int, int, int]] = None,
+    max_order: int = 4,
+    max_delay: int = 10,
+    validation_fraction: float = 0.3,
+    offset: bool = True,
+    method: str = "output-error",
+    contact_force: float = 0.5,
+) -> Dict[str, Any]:
+    """Identifies the ARX model from command ``u`` to force ``y`` sampled every ``period`` s
+    (forcectl_sim::identify); with ``orders = (d, na, nb)`` fits that candidate alone."""
+    ...
+
+def identify_log(
+    path: _PathLike,
+    *,
+    axis: Optional[int] = None,
+    max_order: int = 4,
+    max_delay: int = 10,
+    validation_fraction: float = 0.3,
+    offset: bool = True,
+    method: str = "output-error",
+    contact_force: float = 0.5,
+) -> Dict[str, Any]:
+    """Identifies from a forcectl MCAP log: /controller u and /force of one axis, in the
+    excitation window; the dict also holds the series and ``k_se``."""
+    ...
+
+def read_model(path: _PathLike) -> Dict[str, Any]:
+    """Reads a model file written by ``forcectl identify --model``."""
+    ...
