@@ -4,6 +4,7 @@ pub(crate) mod design;
 pub(crate) mod drive;
 pub(crate) mod emulate;
 mod link_cell;
+pub(crate) mod identify;
 pub(crate) mod reproduce;
 pub(crate) mod run;
 
