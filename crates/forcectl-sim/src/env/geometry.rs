@@ -65,7 +65,7 @@ use forcectl_model::pose_error;
 use nalgebra::{Isometry3, Matrix6, Point3, Unit, Vector3, Vector6};
 use parry3d_f64::glamx::{DPose3, DQuat, DVec3};
 use parry3d_f64::query;
-use parry3d_f64::shape::{Ball, Cuboid, HalfSpace, Shape, TriMesh};
+use parry3d_f64::shape::{Ball, Cuboid, HalfSpace, SharedShape, TriMesh};
 
 const CHECK: Check = Check::new("SurfaceContact");
 
@@ -132,6 +132,47 @@ pub enum Workpiece {
         /// Vertex indices of each triangle.
         triangles: Vec<[u32; 3]>,
     },
+}
+
+impl Workpiece {
+    /// The workpiece as a parry shape and its pose in the base frame (the
+    /// shape [`SurfaceContact`] queries; a physics engine's collider can
+    /// share it). Errors: `point` (finite), `half_extents` (per axis, > 0),
+    /// `vertices`/`triangles` (finite, in range, not empty; [`Rule::Finite`]
+    /// names a mesh parry refuses).
+    pub fn shape(&self) -> Result<(SharedShape, DPose3), ConfigError> {
+        Ok(match self {
+            Workpiece::Plane { point, normal } => {
+                for v in point.iter().chain(normal.iter()) {
+                    CHECK.finite("point", *v)?;
+                }
+                (SharedShape::new(HalfSpace::new(dvec(normal))), DPose3::from_translation(dvec(&point.coords)))
+            }
+            Workpiece::Box { pose, half_extents } => {
+                CHECK.each("half_extents", half_extents, Rule::Positive)?;
+                (SharedShape::new(Cuboid::new(dvec(half_extents))), dpose(pose))
+            }
+            Workpiece::Mesh { pose, vertices, triangles } => {
+                for p in vertices {
+                    for v in p.iter() {
+                        CHECK.finite("vertices", *v)?;
+                    }
+                }
+                let n = vertices.len() as u32;
+                for t in triangles {
+                    for &k in t {
+                        if k >= n {
+                            return Err(CHECK.error("triangles", k as f64, Rule::Below(n as f64)));
+                        }
+                    }
+                }
+                let v = vertices.iter().map(|p| dvec(&p.coords)).collect();
+                let mesh = TriMesh::new(v, triangles.clone())
+                    .map_err(|_| CHECK.error("triangles", triangles.len() as f64, Rule::Positive))?;
+                (SharedShape::new(mesh), dpose(pose))
+            }
+        })
+    }
 }
 
 /// Configuration of a [`SurfaceContact`].
@@ -203,7 +244,7 @@ pub trait Environment {
 /// ```
 pub struct SurfaceContact {
     cfg: SurfaceContactConfig,
-    shape: Box<dyn Shape>,
+    shape: SharedShape,
     pose: DPose3,
     ball: Ball,
     stiffness: f64,
@@ -216,15 +257,18 @@ impl core::fmt::Debug for SurfaceContact {
     }
 }
 
-fn dvec(v: &Vector3<f64>) -> DVec3 {
+/// A nalgebra vector as parry's glam vector.
+pub fn dvec(v: &Vector3<f64>) -> DVec3 {
     DVec3::new(v.x, v.y, v.z)
 }
 
-fn nvec(v: DVec3) -> Vector3<f64> {
+/// A parry glam vector as a nalgebra vector.
+pub fn nvec(v: DVec3) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
-fn dpose(p: &Isometry3<f64>) -> DPose3 {
+/// A nalgebra isometry as parry's glam pose.
+pub fn dpose(p: &Isometry3<f64>) -> DPose3 {
     let q = p.rotation.quaternion();
     DPose3::from_parts(dvec(&p.translation.vector), DQuat::from_xyzw(q.i, q.j, q.k, q.w))
 }
@@ -248,37 +292,7 @@ impl SurfaceContact {
                 (series(cfg.material.stiffness, p.stiffness), p.damping)
             }
         };
-        let (shape, pose): (Box<dyn Shape>, DPose3) = match &cfg.workpiece {
-            Workpiece::Plane { point, normal } => {
-                for v in point.iter().chain(normal.iter()) {
-                    CHECK.finite("point", *v)?;
-                }
-                (Box::new(HalfSpace::new(dvec(normal))), DPose3::from_translation(dvec(&point.coords)))
-            }
-            Workpiece::Box { pose, half_extents } => {
-                CHECK.each("half_extents", half_extents, Rule::Positive)?;
-                (Box::new(Cuboid::new(dvec(half_extents))), dpose(pose))
-            }
-            Workpiece::Mesh { pose, vertices, triangles } => {
-                for p in vertices {
-                    for v in p.iter() {
-                        CHECK.finite("vertices", *v)?;
-                    }
-                }
-                let n = vertices.len() as u32;
-                for t in triangles {
-                    for &k in t {
-                        if k >= n {
-                            return Err(CHECK.error("triangles", k as f64, Rule::Below(n as f64)));
-                        }
-                    }
-                }
-                let v = vertices.iter().map(|p| dvec(&p.coords)).collect();
-                let mesh = TriMesh::new(v, triangles.clone())
-                    .map_err(|_| CHECK.error("triangles", triangles.len() as f64, Rule::Positive))?;
-                (Box::new(mesh), dpose(pose))
-            }
-        };
+        let (shape, pose) = cfg.workpiece.shape()?;
         let ball = Ball::new(cfg.tool_radius);
         Ok(Self { cfg, shape, pose, ball, stiffness, damping })
     }
@@ -298,7 +312,7 @@ impl SurfaceContact {
     /// ball overlaps the workpiece (`None` when apart or just touching).
     pub fn touch(&self, center: &Point3<f64>) -> Option<Touch> {
         let ball_pose = DPose3::from_translation(dvec(&center.coords));
-        let c = query::contact(&self.pose, self.shape.as_ref(), &ball_pose, &self.ball, 0.0).ok().flatten()?;
+        let c = query::contact(&self.pose, &*self.shape, &ball_pose, &self.ball, 0.0).ok().flatten()?;
         (c.dist < 0.0).then(|| Touch { depth: -c.dist, normal: nvec(c.normal1), point: Point3::from(nvec(c.point1)) })
     }
 

@@ -7,11 +7,15 @@
 //!   with the position loop analog or on the axis CPU.
 //! - [`ElasticArm`]: seed 2's `N`-joint arm with elastic joints (eq. 1–2),
 //!   link and motor sides, external wrench through `Jᵀ`.
+//! - [`ArmPlant`]: what the motion loop and the work cell need of an arm,
+//!   implemented by [`ElasticArm`] and by other arm models.
 
 pub mod arm;
+pub mod arm_plant;
 pub mod joint;
 pub mod tf;
 
 pub use arm::{ElasticArm, ElasticArmConfig};
+pub use arm_plant::ArmPlant;
 pub use joint::{JointParams, JointPlant, JointPlantConfig, PositionLoop};
 pub use tf::{SEED1_G_DEN, SEED1_G_NUM, SEED1_G_PERIOD_NS, TfPlant};

@@ -17,6 +17,11 @@
 //! There is no extra delay between the command and the motion loop: the
 //! command computed at `t_k` acts from `t_k` on. The sensor is mounted at the
 //! TCP, its axes those of the TCP frame.
+//!
+//! The arm is any [`ArmPlant`], [`ElasticArm`] by default. A plant that
+//! resolves contacts itself (a physics engine) adds their wrench
+//! ([`ArmPlant::own_contact`]) to the environment's for the sensor; only the
+//! environment's wrench is applied to the arm by the cell.
 
 use forcectl::validate::Check;
 use forcectl::{ConfigError, Rule};
@@ -24,37 +29,35 @@ use nalgebra::{SVector, Vector3, Vector6};
 
 use super::inner::{Command, Encoders, InnerLoop};
 use crate::env::geometry::Environment;
-use crate::plant::ElasticArm;
+use crate::plant::{ArmPlant, ElasticArm};
 use crate::sensor::ForceSensor;
 
 const CHECK: Check = Check::new("Workcell");
 
 /// Arm, motion loop, sensor and environment (see the [module docs](self)).
 #[derive(Debug)]
-pub struct Workcell<E, const N: usize> {
-    arm: ElasticArm<N>,
+pub struct Workcell<E, const N: usize, A = ElasticArm<N>> {
+    arm: A,
     inner: InnerLoop<N>,
     env: E,
     sensor: Option<ForceSensor>,
     tau: SVector<f64, N>,
+    /// The environment's wrench and the plant's own contacts'.
     wrench: Vector6<f64>,
-    /// `Jᵀ w` at the state `wrench` was evaluated at.
+    /// The environment's wrench alone (what the cell applies to the arm).
+    applied: Vector6<f64>,
+    /// `Jᵀ w` of `applied` at the state `wrench` was evaluated at.
     tau_ext: SVector<f64, N>,
     reading: Vector6<f64>,
     steps_per_period: u64,
 }
 
-impl<E: Environment, const N: usize> Workcell<E, N> {
+impl<E: Environment, const N: usize, A: ArmPlant<N>> Workcell<E, N, A> {
     /// Assembles a cell. The arm's fine step must divide the loop's period
     /// (field `period_ns`, [`Rule::MultipleOf`]`("step_ns")`) and, with a
     /// sensor, the sensor's period.
-    pub fn new(
-        arm: ElasticArm<N>,
-        inner: InnerLoop<N>,
-        env: E,
-        sensor: Option<ForceSensor>,
-    ) -> Result<Self, ConfigError> {
-        let h = arm.config().step_ns;
+    pub fn new(arm: A, inner: InnerLoop<N>, env: E, sensor: Option<ForceSensor>) -> Result<Self, ConfigError> {
+        let h = arm.step_ns();
         let period = inner.config().period_ns;
         if !period.is_multiple_of(h) {
             return Err(CHECK.error("period_ns", period as f64, Rule::MultipleOf("step_ns")));
@@ -71,6 +74,7 @@ impl<E: Environment, const N: usize> Workcell<E, N> {
             sensor,
             tau: SVector::zeros(),
             wrench: Vector6::zeros(),
+            applied: Vector6::zeros(),
             tau_ext: SVector::zeros(),
             reading: Vector6::zeros(),
             steps_per_period: period / h,
@@ -80,12 +84,12 @@ impl<E: Environment, const N: usize> Workcell<E, N> {
     }
 
     /// The arm.
-    pub fn arm(&self) -> &ElasticArm<N> {
+    pub fn arm(&self) -> &A {
         &self.arm
     }
 
     /// The arm, to set its state (then call [`Workcell::sense`]).
-    pub fn arm_mut(&mut self) -> &mut ElasticArm<N> {
+    pub fn arm_mut(&mut self) -> &mut A {
         &mut self.arm
     }
 
@@ -109,8 +113,8 @@ impl<E: Environment, const N: usize> Workcell<E, N> {
         &self.tau
     }
 
-    /// The true wrench of the environment on the tool at the last fine step
-    /// (at the TCP, base frame).
+    /// The true wrench of the environment (and of the plant's own contacts)
+    /// on the tool at the last fine step (at the TCP, base frame).
     pub fn wrench(&self) -> &Vector6<f64> {
         &self.wrench
     }
@@ -138,8 +142,12 @@ impl<E: Environment, const N: usize> Workcell<E, N> {
         let frames = chain.frames(&q);
         let jac = chain.jacobian_of(&frames);
         let twist = jac * self.arm.link_velocity();
-        self.wrench = self.env.wrench(&frames.tcp, &twist);
-        self.tau_ext = jac.transpose() * self.wrench;
+        self.applied = self.env.wrench(&frames.tcp, &twist);
+        self.tau_ext = jac.transpose() * self.applied;
+        self.wrench = match self.arm.own_contact() {
+            Some(own) => self.applied + own,
+            None => self.applied,
+        };
         let rot = frames.tcp.rotation;
         self.reading = match &mut self.sensor {
             Some(s) => s.read(self.arm.time_ns(), &self.wrench, &rot),
@@ -156,7 +164,7 @@ impl<E: Environment, const N: usize> Workcell<E, N> {
         let enc = Encoders::of(&self.arm, self.inner.config().encoder);
         self.tau = self.inner.step(command, &enc);
         for _ in 0..self.steps_per_period {
-            self.arm.step(&self.tau, &self.tau_ext);
+            self.arm.step_external(&self.tau, &self.applied, &self.tau_ext);
             self.sense();
         }
     }

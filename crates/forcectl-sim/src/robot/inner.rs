@@ -57,7 +57,7 @@ use forcectl::{ConfigError, Rule};
 use forcectl_model::{Chain, pose_error};
 use nalgebra::{Isometry3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3, Vector6};
 
-use crate::plant::ElasticArm;
+use crate::plant::ArmPlant;
 
 const CHECK: Check = Check::new("InnerLoop");
 
@@ -246,7 +246,7 @@ pub struct Encoders<const N: usize> {
 
 impl<const N: usize> Encoders<N> {
     /// The readings of `arm`'s link or motor encoders.
-    pub fn of(arm: &ElasticArm<N>, encoder: Encoder) -> Self {
+    pub fn of<A: ArmPlant<N>>(arm: &A, encoder: Encoder) -> Self {
         match encoder {
             Encoder::Link => Self { position: arm.link_position(), velocity: arm.link_velocity() },
             Encoder::Motor => Self { position: arm.motor_position(), velocity: arm.motor_velocity() },
