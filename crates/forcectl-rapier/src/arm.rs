@@ -61,9 +61,9 @@ use std::f64::consts::PI;
 
 use forcectl::validate::Check;
 use forcectl::{ConfigError, Rule};
-use forcectl_model::{Arm, Chain};
+use forcectl_model::Chain;
 use forcectl_sim::env::geometry::{Workpiece, dpose, dvec, nvec};
-use forcectl_sim::plant::ArmPlant;
+use forcectl_sim::plant::{ArmPlant, ElasticArmConfig};
 use nalgebra::{Isometry3, Point3, SVector, UnitQuaternion, Vector3, Vector6};
 use rapier3d_f64::glamx::DVec3;
 use rapier3d_f64::prelude::*;
@@ -104,20 +104,11 @@ pub struct WorkpieceCollider {
 /// Configuration of a [`RapierArm`].
 #[derive(Clone, Debug)]
 pub struct RapierArmConfig<const N: usize> {
-    /// The chain (bodies, joints, TCP).
-    pub chain: Chain<f64, N>,
-    /// `B_i`: motor inertia through the gear, kg m² (> 0).
-    pub motor_inertia: SVector<f64, N>,
-    /// `K_i`: joint stiffness, N m/rad (> 0).
-    pub stiffness: SVector<f64, N>,
-    /// `D_i`: spring damping, N m s/rad (≥ 0).
-    pub damping: SVector<f64, N>,
-    /// `F_q,i`: link-side viscous friction, N m s/rad (≥ 0).
-    pub link_friction: SVector<f64, N>,
-    /// `F_θ,i`: motor-side viscous friction, N m s/rad (≥ 0).
-    pub motor_friction: SVector<f64, N>,
-    /// Fine step, ns (> 0).
-    pub step_ns: u64,
+    /// The chain and the joint parameters of Pérez-Ubeda et al. 2020 eq. 1–2,
+    /// the same as the hand-written plant's, and the fine step. Its
+    /// `link_inertia` (ElasticArm's constant diagonal) is not used: the
+    /// multibody has the chain's bodies.
+    pub joints: ElasticArmConfig<N>,
     /// Rapier's solver iterations (substeps) per step (≥ 1).
     pub solver_iterations: usize,
     /// Contact model.
@@ -129,19 +120,11 @@ pub struct RapierArmConfig<const N: usize> {
 }
 
 impl<const N: usize> RapierArmConfig<N> {
-    /// From a loaded arm, with the same parameters as
-    /// [`ElasticArmConfig::from_arm`](forcectl_sim::plant::ElasticArmConfig::from_arm):
-    /// penalty contact, 1 solver iteration, no workpieces, a
-    /// 5 mm tool.
-    pub fn from_arm(arm: &Arm<N>, step_ns: u64) -> Self {
+    /// The joints of `joints` with the penalty contact, 1 solver iteration,
+    /// no workpieces and a 5 mm tool.
+    pub fn new(joints: ElasticArmConfig<N>) -> Self {
         Self {
-            chain: arm.chain,
-            motor_inertia: arm.params.motor_inertia(),
-            stiffness: arm.params.stiffness,
-            damping: arm.params.damping,
-            link_friction: arm.params.link_friction,
-            motor_friction: arm.params.motor_friction,
-            step_ns,
+            joints,
             solver_iterations: 1,
             contact: ContactModel::Penalty,
             tool_radius: 0.005,
@@ -149,14 +132,10 @@ impl<const N: usize> RapierArmConfig<N> {
         }
     }
 
-    /// Checks every value (named per field and joint).
+    /// Checks every value (named per field and joint; the joints' by
+    /// [`ElasticArmConfig::validate`]).
     pub fn validate(&self) -> Result<(), ConfigError> {
-        CHECK.each("motor_inertia", &self.motor_inertia, Rule::Positive)?;
-        CHECK.each("stiffness", &self.stiffness, Rule::Positive)?;
-        CHECK.each("damping", &self.damping, Rule::NonNegative)?;
-        CHECK.each("link_friction", &self.link_friction, Rule::NonNegative)?;
-        CHECK.each("motor_friction", &self.motor_friction, Rule::NonNegative)?;
-        CHECK.positive("step_ns", self.step_ns as f64)?;
+        self.joints.validate()?;
         CHECK.positive("solver_iterations", self.solver_iterations as f64)?;
         CHECK.positive("tool_radius", self.tool_radius)?;
         if let ContactModel::Rapier { natural_frequency, damping_ratio } = self.contact {
@@ -225,7 +204,7 @@ impl<const N: usize> RapierArm<N> {
         let mut world = PhysicsWorld::new();
         world.gravity = DVec3::ZERO;
         let p = &mut world.integration_parameters;
-        p.dt = cfg.step_ns as f64 * 1e-9;
+        p.dt = cfg.joints.step_ns as f64 * 1e-9;
         p.num_solver_iterations = cfg.solver_iterations;
         p.contact_recycling = false;
         p.contact_clustering = false;
@@ -239,7 +218,7 @@ impl<const N: usize> RapierArm<N> {
             p.static_contact_softness = s;
         }
 
-        let chain = cfg.chain;
+        let chain = cfg.joints.chain;
         let base = world.bodies.insert(RigidBodyBuilder::fixed().build());
         let mut parent = base;
         let mut rotors = [base; N];
@@ -303,11 +282,11 @@ impl<const N: usize> RapierArm<N> {
             link_dof[i] = mb.link(arm_link[i]).expect("arm link").assembly_id();
         }
         for i in 0..N {
-            mb.armature_mut()[rotor_dof[i]] = cfg.motor_inertia[i];
-            mb.damping_mut()[rotor_dof[i]] = cfg.motor_friction[i];
-            mb.damping_mut()[link_dof[i]] = cfg.damping[i];
+            mb.armature_mut()[rotor_dof[i]] = cfg.joints.motor_inertia[i];
+            mb.damping_mut()[rotor_dof[i]] = cfg.joints.motor_friction[i];
+            mb.damping_mut()[link_dof[i]] = cfg.joints.damping[i];
             let l = mb.link_mut(arm_link[i]).expect("arm link");
-            l.joint.set_spring(3, cfg.stiffness[i], 0.0);
+            l.joint.set_spring(3, cfg.joints.stiffness[i], 0.0);
             let r = mb.link_mut(rotor_link[i]).expect("rotor link");
             r.joint.data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
             r.joint.data.set_motor(JointAxis::AngX, 0.0, 0.0, 0.0, DRIVE_GAIN);
@@ -472,7 +451,7 @@ impl<const N: usize> RapierArm<N> {
             rb.reset_torques(false);
         }
         for i in 0..N {
-            let f = self.cfg.link_friction[i];
+            let f = self.cfg.joints.link_friction[i];
             if f != 0.0 {
                 let t = axes[i] * (-f * qdot[i]);
                 self.world.bodies[self.links[i]].add_torque(t, false);
@@ -499,7 +478,7 @@ impl<const N: usize> RapierArm<N> {
             last.add_torque(DVec3::new(wrench[3], wrench[4], wrench[5]), false);
         }
         self.world.step();
-        self.time_ns += self.cfg.step_ns;
+        self.time_ns += self.cfg.joints.step_ns;
         self.own = self.tool.map(|_| self.read_contacts());
     }
 
@@ -573,9 +552,10 @@ impl<const N: usize> RapierArm<N> {
         let qd = self.link_velocity();
         let td = self.motor_velocity();
         let phi = q - self.motor_position();
-        let mut e = 0.5 * (qd.transpose() * self.cfg.chain.mass_matrix(&q) * qd)[0];
+        let mut e = 0.5 * (qd.transpose() * self.cfg.joints.chain.mass_matrix(&q) * qd)[0];
         for i in 0..N {
-            e += 0.5 * (self.cfg.motor_inertia[i] * td[i] * td[i] + self.cfg.stiffness[i] * phi[i] * phi[i]);
+            e += 0.5
+                * (self.cfg.joints.motor_inertia[i] * td[i] * td[i] + self.cfg.joints.stiffness[i] * phi[i] * phi[i]);
         }
         e
     }
@@ -592,10 +572,10 @@ fn orthonormal_vector(n: DVec3) -> DVec3 {
 
 impl<const N: usize> ArmPlant<N> for RapierArm<N> {
     fn chain(&self) -> &Chain<f64, N> {
-        &self.cfg.chain
+        &self.cfg.joints.chain
     }
     fn step_ns(&self) -> u64 {
-        self.cfg.step_ns
+        self.cfg.joints.step_ns
     }
     fn time_ns(&self) -> u64 {
         self.time_ns

@@ -129,30 +129,26 @@ fn sliding_tool_reads_mu_fn() {
         assert!(worst < 0.02, "{name}: worst {worst}");
         assert!(ratios.iter().all(|r| r.1 < 0.0), "{name}: friction along the motion");
     };
-    let ratio = |w: Vector6<f64>| ((w[0] * w[0] + w[1] * w[1]).sqrt() / w[2], w[1]);
-
     let mut c = rapier_cell(&s, rapier_contact(&s, m.stiffness, m.damping), m.friction, 4);
-    press(&mut c, 125, 0.0, 0);
-    press(&mut c, 125, 0.02, 0);
-    let mut r = Vec::new();
-    for k in 125..250 {
-        press(&mut c, 1, 0.02, k);
-        r.push(ratio(c.measured_wrench()));
-    }
-    check("rapier", r);
-
+    check("rapier", slide(&mut c));
     let arm = s.rapier_arm(s.rapier_cfg());
-    let mut c =
-        Workcell::new(arm, s.inner(Mode::AbsolutePosition, Mapping::JacobianInverse), penalty(TOP, m, None), sensor())
-            .unwrap();
-    press(&mut c, 125, 0.0, 0);
-    press(&mut c, 125, 0.02, 0);
-    let mut r = Vec::new();
-    for k in 125..250 {
-        press(&mut c, 1, 0.02, k);
-        r.push(ratio(c.measured_wrench()));
-    }
-    check("penalty", r);
+    let inner = s.inner(Mode::AbsolutePosition, Mapping::JacobianInverse);
+    let mut c = Workcell::new(arm, inner, penalty(TOP, m, None), sensor()).unwrap();
+    check("penalty", slide(&mut c));
+}
+
+/// 1 s pressing, 1 s sliding at 20 mm/s, then per period over the next
+/// second `(|F_t| / F_n, F_y)` of the measured wrench.
+fn slide<E: Environment, A: ArmPlant<6>>(c: &mut Workcell<E, 6, A>) -> Vec<(f64, f64)> {
+    press(c, 125, 0.0, 0);
+    press(c, 125, 0.02, 0);
+    (125..250)
+        .map(|k| {
+            press(c, 1, 0.02, k);
+            let w = c.measured_wrench();
+            ((w[0] * w[0] + w[1] * w[1]).sqrt() / w[2], w[1])
+        })
+        .collect()
 }
 
 /// The largest arm energy over 10–20 s and over the last 10 s of `seconds`
@@ -200,7 +196,7 @@ fn sixty_seconds_of_contact_gain_no_energy() {
     ];
     for (name, step_ns, k, damping, material, p) in cases {
         let mut cfg = rapier_contact_cfg(&s, TOP, material.friction, rapier_contact(&s, k, damping), 2);
-        cfg.step_ns = step_ns;
+        cfg.joints.step_ns = step_ns;
         let inner = s.inner(Mode::AbsolutePosition, Mapping::JacobianInverse);
         let mut rc = Workcell::new(s.rapier_arm(cfg), inner, common::Free, sensor()).unwrap();
         let (e_ref, e_late, f20, drift) = hold(&mut rc, 60.0);
@@ -212,7 +208,7 @@ fn sixty_seconds_of_contact_gain_no_energy() {
         assert!(f20 > 0.5 && e_late <= e_ref + 1e-6 && drift < 0.01, "rapier {name}");
 
         let mut cfg = s.rapier_cfg();
-        cfg.step_ns = step_ns;
+        cfg.joints.step_ns = step_ns;
         let inner = s.inner(Mode::AbsolutePosition, Mapping::JacobianInverse);
         let mut pc = Workcell::new(s.rapier_arm(cfg), inner, penalty(TOP, material, p), sensor()).unwrap();
         let (e_ref, e_late, f5, drift) = hold(&mut pc, 10.0);

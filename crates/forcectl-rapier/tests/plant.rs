@@ -30,8 +30,9 @@ fn multibody_matches_the_chain() {
 #[test]
 fn riko106_multibody_matches_the_chain() {
     let arm = forcectl_sim::robot::models::riko106().unwrap();
-    let mut a = forcectl_rapier::RapierArm::new(forcectl_rapier::RapierArmConfig::from_arm(&arm, STEP_NS)).unwrap();
     let q = SVector::<f64, 6>::from([0.3, -0.6, 0.9, 0.2, -0.4, 0.1]);
+    let cfg = forcectl_sim::plant::ElasticArmConfig::from_arm(&arm, &q, STEP_NS);
+    let mut a = forcectl_rapier::RapierArm::new(forcectl_rapier::RapierArmConfig::new(cfg)).unwrap();
     a.rest_at(&q);
     let f = arm.chain.frames(&q);
     for i in 0..6 {

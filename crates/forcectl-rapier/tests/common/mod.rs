@@ -51,7 +51,7 @@ impl Setup {
     }
 
     pub fn rapier_cfg(&self) -> RapierArmConfig<6> {
-        RapierArmConfig::from_arm(&self.arm, STEP_NS)
+        RapierArmConfig::new(self.elastic.clone())
     }
 
     pub fn rapier_arm(&self, cfg: RapierArmConfig<6>) -> RapierArm<6> {
