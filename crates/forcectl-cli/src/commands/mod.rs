@@ -3,8 +3,8 @@
 pub(crate) mod design;
 pub(crate) mod drive;
 pub(crate) mod emulate;
-mod link_cell;
 pub(crate) mod identify;
+mod link_cell;
 pub(crate) mod reproduce;
 pub(crate) mod run;
 

@@ -66,7 +66,6 @@ use crate::robot::split::SplitArm;
 use crate::robot::{InnerLoop, Workcell};
 use crate::sensor::{ForceSensor, ForceSensorConfig};
 
-
 const CHECK: Check = Check::new("DeburrCell");
 
 /// Seed 1 §4: the force held normal to the edge, N.
