@@ -337,7 +337,7 @@ impl Robot<3> for NanEvery {
     fn snapshot(&mut self) -> forcectl_sim::robot::split::Snapshot<3> {
         let mut s = self.cell.snapshot();
         self.ticks += 1;
-        if self.ticks > self.after && self.ticks % self.every == 0 {
+        if self.ticks > self.after && self.ticks.is_multiple_of(self.every) {
             s.channels[1] = f64::NAN;
             self.spoilt.push(s.time_ns);
         }

@@ -46,7 +46,7 @@ pub(crate) struct EmulateArgs {
     /// Stop after this many late cycles in a row, as the robot does (0: never).
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub(crate) max_late: u64,
-    /// Inject faults: lose=K[:N], duplicate=K, reorder=K, late=K, silent=K, sensor-stop=K,
+    /// Inject faults: lose=K (or lose=K:N, N packets), duplicate=K, reorder=K, late=K, silent=K, sensor-stop=K,
     /// sensor-jump=K, malformed=K, stranger=K (K the cycle), comma-separated.
     #[arg(long, value_name = "FAULT=CYCLE,...", value_parser = parse_inject)]
     pub(crate) inject: Option<Inject>,

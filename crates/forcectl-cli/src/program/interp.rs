@@ -16,7 +16,7 @@
 //! # The controller of an FTRACK
 //!
 //! An FTRACK runs the core's task tick ([`forcectl::TaskController`]) in
-//! the tool frame at the FTRACK's start; [`super::track`] builds it and
+//! the tool frame at the FTRACK's start; `program/track.rs` builds it and
 //! keeps the FTRACK's path and report.
 
 use forcectl::{BiasCalibration, BiasCalibrationConfig, CalibrationStatus, ConfigError, Fault, GuardFault, Phase};
