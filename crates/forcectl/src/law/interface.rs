@@ -71,12 +71,15 @@ pub trait AdaptableGain<T: Scalar, const N: usize>: ForceLaw<T, N> {
 /// less value until reaching the reference force"; §3: the impact is the
 /// most critical part of the task).
 ///
-/// The gain scale has one meaning for every law: the law runs at `scale`
-/// times the loop gain it would use at full gain — eq. 9's `K_f` (Nemec &
-/// Zlajpah 1994), fixed or set by the adaptive gain `K_0 / K̂_se`, or the
-/// force-error gains `K_p`, `K_d`, `K_i` of a Pérez-Ubeda et al. 2020
-/// Table 1 law together (as [`AdaptableGain`] retunes them, so the law's
-/// zeros stay where they were; `K_v` and `K_ff` are kept). A change of
+/// The gain scale has one meaning for every law: the law's proportional
+/// action runs at `scale` times its full gain, and a separate integral
+/// action is held while the scale is below 1 (an integrator fed the large
+/// errors of the impact would carry them into the tracking as an
+/// overshoot). Eq. 9 of Nemec & Zlajpah 1994 has no separate integral —
+/// `K_f` is its one gain, fixed or set by the adaptive gain `K_0 / K̂_se` —
+/// so its `K_f` is scaled; a Pérez-Ubeda et al. 2020 Table 1 law scales
+/// `K_p` and `K_d` and holds `K_i` (its integral term handed to the
+/// decaying transfer offset), keeping `K_v` and `K_ff`. A change of
 /// scale is bumpless, and costs nothing on the ticks between changes.
 ///
 /// ```
@@ -122,9 +125,13 @@ impl<T: Scalar, const N: usize> ScaledLaw<T, N> for IncrementalPi<T, N> {
     }
 }
 
+/// `K_p` and `K_d` scaled, the integral held below full scale (see
+/// [`ScaledLaw`]).
 impl<T: Scalar, const N: usize> ScaledLaw<T, N> for OuterLaw<T, N> {
     fn rescale_gain(&mut self, from: T, to: T) {
-        rescale_loop_gain(self, from, to);
+        if is_scale(from) && is_scale(to) && from != to {
+            self.rescale_proportional(from, to);
+        }
     }
 }
 

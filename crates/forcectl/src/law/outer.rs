@@ -452,7 +452,7 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     /// finite and `>= 0` without the check of `set_gains`.
     pub(super) fn scale_loop_gain(&mut self, gain: &SVector<T, N>) {
         for i in 0..N {
-            self.scale_axis_gain(i, gain[i]);
+            let _ = self.scale_axis_gain(i, gain[i]);
         }
     }
 
@@ -461,15 +461,32 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
     #[inline]
     pub(super) fn step_with_loop_gain(&mut self, gain: &SVector<T, N>, x: &OuterInput<T, N>) -> SVector<T, N> {
         for i in 0..N {
-            self.scale_axis_gain(i, gain[i]);
+            let _ = self.scale_axis_gain(i, gain[i]);
             self.step_axis(i, x);
         }
         *self.limiter.output()
     }
 
-    /// [`scale_loop_gain`](Self::scale_loop_gain) on axis `i < N`, to `K_p = k`.
+    /// The reduced gain of the task phases ([`ScaledLaw`](crate::law::ScaledLaw)):
+    /// `K_p` and `K_d` from `from` to `to` times the full gains, the
+    /// integral held (its coefficient zero, its term handed bumplessly to
+    /// the decaying transfer offset) while `to < 1`, restored at `to = 1`.
+    /// [`gains`](Self::gains) reports the scaled `K_i` the law returns to.
+    pub(super) fn rescale_proportional(&mut self, from: T, to: T) {
+        let hold = to < T::one();
+        for i in 0..N {
+            let k = self.gains.kp[i] / from * to;
+            if self.scale_axis_gain(i, k) && hold {
+                self.c.ki_t[i] = T::zero();
+                self.absorb_last(i);
+            }
+        }
+    }
+
+    /// [`scale_loop_gain`](Self::scale_loop_gain) on axis `i < N`, to `K_p = k`;
+    /// whether the gains changed.
     #[inline(always)]
-    fn scale_axis_gain(&mut self, i: usize, k: T) {
+    fn scale_axis_gain(&mut self, i: usize, k: T) -> bool {
         let [kd_per_kp, ki_per_kp] = &self.per_kp;
         let (kd, ki) = (k * kd_per_kp[i], k * ki_per_kp[i]);
         let kp = self.gains.kp[i];
@@ -477,11 +494,12 @@ impl<T: Scalar, const N: usize> OuterLaw<T, N> {
         // finite and `>= 0`), so the larger is finite exactly when both are.
         let larger = if kd > ki { kd } else { ki };
         if k == kp || !(k > T::zero() && kp > T::zero() && k.finite() && larger.finite()) {
-            return;
+            return false;
         }
         (self.gains.kp[i], self.gains.kd[i], self.gains.ki[i]) = (k, kd, ki);
         (self.c.kp[i], self.c.kd_t[i], self.c.ki_t[i]) = (k, scaled(kd, self.inv_period), scaled(ki, self.period));
         self.absorb_last(i);
+        true
     }
 
     /// The bumpless hand-over of axis `i` to new coefficients: the integral

@@ -77,10 +77,12 @@
 //!    impact and tracking it steps, with the gains of the phase's gain scale
 //!    (changed by [`OuterLaw::set_gains`], bumpless); otherwise it is frozen
 //!    (not stepped: no wind-up in the air). The impact law is Pérez-Ubeda
-//!    et al. 2020 §5.3's "proportional gain of less value": the law's loop
-//!    gain times the impact scale ([`forcectl::ScaledLaw`]: `K_p`, `K_d`
-//!    and `K_i` together, `K_v` and `K_ff` kept), as for every law and
-//!    every caller of the core's task tick.
+//!    et al. 2020 §5.3's "proportional gain of less value": `K_p` and `K_d`
+//!    times the impact scale and the integral held
+//!    ([`forcectl::ScaledLaw`]: an integrator fed the large errors of the
+//!    impact would carry them into the tracking as an overshoot); the
+//!    damping `K_v`, which dissipates the impact, and the feed-forward
+//!    `K_ff`, which holds the static force, are kept.
 //! 5. The command `y` (above), through the guard; a force stop is an
 //!    emergency stop (seed 2 §6.1.1: "the security measures were activated,
 //!    causing an emergency stop"): the phase machine is aborted, the robot
