@@ -32,7 +32,7 @@ use common::{TABLE, ThreadCpuTime, motion, scalar_name, uniform, uniform_f64};
 
 const MASK: usize = TABLE - 1;
 
-/// Main period of seed 1 (10 ms) and the axis period (1.6 ms), ns.
+/// Main period of Nemec & Zlajpah 1994 (10 ms) and the axis period (1.6 ms), ns.
 const MAIN_NS: u64 = 10_000_000;
 const AXIS_NS: u64 = 1_600_000;
 
@@ -51,7 +51,7 @@ fn law_inputs<T: Scalar, const N: usize>() -> Vec<OuterInput<T, N>> {
 
 fn laws<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
     let (t, x) = (scalar_name::<T>(), law_inputs::<T, N>());
-    // Seed 2 Table 6's gains (K_d scaled so that noise does not saturate the
+    // Pérez-Ubeda et al. 2020 Table 6's gains (K_d scaled so that noise does not saturate the
     // output), the UR3's 8 ms period is not needed: 2 ms, the sensor rate.
     let limits = OutputLimits { max: v(0.05), max_rate: v(5.0), period: T::of(0.002) };
     let (kp, kd, ki, kv, kff) = (v(0.001), v(3e-5), v(1e-4), v(0.03), v(1e-6));
@@ -76,7 +76,7 @@ fn laws<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
         });
     }
 
-    // Seed 1 eq. 9 at the design point, fed force errors.
+    // Nemec & Zlajpah 1994 eq. 9 at the design point, fed force errors.
     let e = uniform::<T, N>(3, -1.0, 1.0);
     let limits = OutputLimits { max: v(1.0), max_rate: v(100.0), period: T::of(0.01) };
     let mut pi = IncrementalPi::<T, N>::new(IncrementalPiConfig { gain: v(0.001), xi: v(0.997), limits }).unwrap();
@@ -181,7 +181,7 @@ fn estimator<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
 /// on force and position, then a scalar RLS with constant forgetting,
 /// `ε = y − θ φ`, `θ ← θ + P φ ε / (λ + φ² P)`, `P ← P / (λ + φ² P)`; or,
 /// with `variable = Some((Σ0, λ_min))`, Fortescue's forgetting factor
-/// `λ = 1 − ε² / (Σ0 (1 + φ² P))` limited to `[λ_min, 1]` (seed 1 ref. [3]).
+/// `λ = 1 − ε² / (Σ0 (1 + φ² P))` limited to `[λ_min, 1]` (Nemec & Zlajpah 1994 ref. [3]).
 #[derive(Clone, Copy)]
 struct ScalarRls {
     g: f64,

@@ -1,4 +1,4 @@
-//! Root-locus design of seed 1's force loop (seed 1 §2.1, Fig. 2): the
+//! Root-locus design of Nemec & Zlajpah's force loop (Nemec & Zlajpah 1994 §2.1, Fig. 2): the
 //! closed-loop poles over 1000 gains, and the critical-gain search, on the
 //! printed `G(z)` and on the joint model's force-loop plant.
 //!
@@ -27,7 +27,7 @@ fn design(c: &mut Criterion<ThreadCpuTime>) {
     let joint_tf = design_tf(&Seed1Plant::Joint.step_plant(), NOMINAL_STIFFNESS).unwrap();
     let joint = ForceLoop::new(joint_tf, NOMINAL_STIFFNESS, 0.997).unwrap();
     let search = GainSearch::default();
-    // Seed 1 Fig. 2's range on the printed G(z): up to past the critical gain.
+    // Nemec & Zlajpah 1994 Fig. 2's range on the printed G(z): up to past the critical gain.
     let gains = logspace(1e-3, 1.0, 1000);
     let joint_gains = logspace(1e-5, 1e-2, 1000);
     for (name, lp, gains) in [("printed-G", &printed, &gains), ("joint", &joint, &joint_gains)] {

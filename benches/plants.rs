@@ -1,6 +1,6 @@
-//! The simulator's plants, alone and in whole runs: seed 1's `G(z)` and
-//! joint model (10 s under the split timing), seed 2's six-joint elastic arm
-//! (a fine step, with and without contact) and 60 s of seed 2's
+//! The simulator's plants, alone and in whole runs: Nemec & Zlajpah's `G(z)` and
+//! joint model (10 s under the split timing), Pérez-Ubeda et al.'s six-joint elastic arm
+//! (a fine step, with and without contact) and 60 s of Pérez-Ubeda et al.'s
 //! UR3 polishing.
 //!
 //! ```text
@@ -30,7 +30,7 @@ use common::{TABLE, ThreadCpuTime, uniform, uniform_f64};
 const MASK: usize = TABLE - 1;
 
 // ---------------------------------------------------------------------------
-// Seed 1.
+// Nemec & Zlajpah 1994.
 
 fn seed1(c: &mut Criterion<ThreadCpuTime>) {
     let u = uniform_f64(20, -1.0, 1.0);
@@ -59,7 +59,7 @@ fn seed1(c: &mut Criterion<ThreadCpuTime>) {
     });
 }
 
-/// Seed 1's force step on the joint model under the split timing: 10 s of
+/// Nemec & Zlajpah's force step on the joint model under the split timing: 10 s of
 /// the incremental PI (eq. 9, ξ = [`XI`] as in the Fig. 5 experiments; the
 /// printed 0.997 has not settled within 10 s) at the ζ = 0.5 design gain, the axis CPU's
 /// interpolation and position loop, the unilateral contact and the
@@ -76,7 +76,7 @@ fn joint_split(c: &mut Criterion<ThreadCpuTime>) {
 }
 
 // ---------------------------------------------------------------------------
-// Seed 2: the UR3.
+// Pérez-Ubeda et al. 2020: the UR3.
 
 const RADIUS: f64 = 0.005;
 
@@ -152,7 +152,7 @@ fn elastic_arm(c: &mut Criterion<ThreadCpuTime>) {
     });
 }
 
-/// 60 s of seed 2's polishing (§6.3) as `forcectl reproduce` runs it: the
+/// 60 s of Pérez-Ubeda et al.'s polishing (§6.3) as `forcectl reproduce` runs it: the
 /// UR3 through its Jacobian-transpose velocity loop (8 ms), the PIV law of
 /// Table 6 at 5 N on the polishing pad over the tilted aluminium plate of
 /// [`PolishProtocol::full`], the HEX-EB165 sensor model, the plant at 50 µs

@@ -1,5 +1,5 @@
 //! The batched sweep engine (`forcectl_sim::sweep`): 10 000 force step
-//! responses of 1000 samples on seed 1's printed `G(z)` — the incremental
+//! responses of 1000 samples on Nemec & Zlajpah's printed `G(z)` — the incremental
 //! PI of eq. 9 (ξ = 0.997) on a 100 × 100 grid of `K_f` in [0.01, 0.2]
 //! rad/N × `K_se` in [100, 1000] N/rad, a 70 N step — on all cores. The same
 //! work as `benches/sweep_peers.py`, which compares it with python-control,

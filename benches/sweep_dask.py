@@ -3,7 +3,7 @@
 LocalCluster against the local sweep on the same cores, and the time per run
 against the chunk size (so a user can choose ``chunk_runs``).
 
-The work: seed 1's printed G(z) at 10 ms, the incremental PI of seed 1 eq. 9
+The work: Nemec & Zlajpah's printed G(z) at 10 ms, the incremental PI of Nemec & Zlajpah 1994 eq. 9
 (ξ = 0.997) on a grid of K_f in [0.01, 0.2] rad/N × K_se in [100, 1000]
 N/rad (1000 × 1000 by default), a 70 N step, 1000 samples per run, the step
 metrics of every run kept, no traces.

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """10 000 force step responses of 1000 samples: forcectl.sweep beside its peers.
 
-The work: seed 1's printed G(z) at 10 ms, the incremental PI of seed 1 eq. 9
+The work: Nemec & Zlajpah's printed G(z) at 10 ms, the incremental PI of Nemec & Zlajpah 1994 eq. 9
 (ξ = 0.997) on a grid of K_f in [0.01, 0.2] rad/N × K_se in [100, 1000] N/rad
 (100 × 100), a 70 N force step, 1000 samples per run, every force trace kept.
 
@@ -227,7 +227,7 @@ def main() -> None:
     dev_ctl = np.max(np.abs(ctl[never_lost] - ours[:subset][never_lost])) if never_lost.any() else float("nan")
     dev_dl = np.max(np.abs(dl[never_lost] - ours[:subset][never_lost])) if never_lost.any() else float("nan")
 
-    print(f"{n} step responses × {SAMPLES} samples (printed G(z), PI of seed 1 eq. 9, K_f × K_se grid)")
+    print(f"{n} step responses × {SAMPLES} samples (printed G(z), PI of Nemec & Zlajpah 1994 eq. 9, K_f × K_se grid)")
     print(f"{'peer':45s} {'median':>12s} {'× forcectl':>11s}")
     for name, t, _, scaled in rows:
         note = f"  (scaled from {subset} runs)" if scaled else ""

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  A RIKO-106-like 6-axis industrial arm for forcectl. Seed 1 (Nemec and
+  A RIKO-106-like 6-axis industrial arm for forcectl. Nemec & Zlajpah 1994 (Nemec and
   Zlajpah 1994) gives only the drive of the third joint (gear n = 1/70,
   H_eff, B_eff, motor constants: models/seed1_joint.toml); EVERY number in
   this file is ASSUMED: a PUMA-like 6R geometry (shoulder offset, elbow

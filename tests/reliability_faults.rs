@@ -1,4 +1,4 @@
-//! Fault injection (RELIABILITY.md rows S1–S10): seed 1's adaptive joint
+//! Fault injection (RELIABILITY.md rows S1–S10): Nemec & Zlajpah's adaptive joint
 //! under the split timing pressing at 60 N while the sensor, the contact,
 //! the exchange between the CPUs or the main loop's timing fails
 //! ([`forcectl_sim::scenario::faults`]). For every fault, four claims with
@@ -33,7 +33,7 @@ use forcectl_sim::scenario::{
 };
 
 const MS: u64 = 1_000_000;
-/// Seed 1's nominal stiffness, N/rad.
+/// Nemec & Zlajpah's nominal stiffness, N/rad.
 const K_SE: f64 = 350.0;
 
 fn ex() -> &'static Experiment {

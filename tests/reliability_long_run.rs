@@ -1,12 +1,12 @@
 //! Long runs: 10⁷ main ticks of the adaptive controller holding a contact
 //! force, with sensor noise and no excitation, in `f64` and in `f32`.
 //!
-//! The plant: seed 1's split controller (§3) on one joint, with an ideal
+//! The plant: Nemec & Zlajpah's split controller (§3) on one joint, with an ideal
 //! position loop on the axis CPU — the joint is where the axis set-point of
 //! the last axis tick put it — pressing on a spring `F = K_se (q − q_c)`
 //! (sensor and environment in series), sampled by the main CPU with
 //! Gaussian sensor noise. The main CPU runs the whole main tick
-//! ([`ForceController`]: conditioning, the incremental PI of seed 1 eq. 9
+//! ([`ForceController`]: conditioning, the incremental PI of Nemec & Zlajpah 1994 eq. 9
 //! behind the adaptive gain of eq. 17–18) every 10 ms, and hands its
 //! command to the axis CPU through the core's [`AxisLink`] (one main tick of
 //! exchange delay, cubic interpolation evaluated at every 1.6 ms axis tick).
@@ -51,7 +51,7 @@ const EXCITE_TICKS: u64 = 1_000;
 const MAIN_NS: u64 = 10_000_000;
 const AXIS_NS: u64 = 1_600_000;
 
-/// Sensor and environment stiffness, N/rad (seed 1's nominal `K_se`).
+/// Sensor and environment stiffness, N/rad (Nemec & Zlajpah's nominal `K_se`).
 const K_SE: f64 = 350.0;
 /// Contact position of the joint, rad.
 const Q_CONTACT: f64 = 0.1;

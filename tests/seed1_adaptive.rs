@@ -1,4 +1,4 @@
-//! Seed 1 §2.3, Fig. 5 and 6: "the non-adaptive controller starts to bounce
+//! Nemec & Zlajpah 1994 §2.3, Fig. 5 and 6: "the non-adaptive controller starts to bounce
 //! when environment stiffness increases and goes to a limit cycle. In
 //! contrary, the adaptive controller quickly adjusts to the new environment
 //! stiffness" — and "estimates correct gain".

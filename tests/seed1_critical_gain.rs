@@ -1,4 +1,4 @@
-//! Seed 1 Fig. 2 in the time domain: a fixed gain just below the computed
+//! Nemec & Zlajpah 1994 Fig. 2 in the time domain: a fixed gain just below the computed
 //! critical gain keeps the 70 N force step bounded, 10 % above it the joint
 //! bounces (the contact is lost again and again).
 //!

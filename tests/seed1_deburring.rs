@@ -1,4 +1,4 @@
-//! Seed 1 §4, Fig. 8–9: the deburring program on the RIKO-like arm.
+//! Nemec & Zlajpah 1994 §4, Fig. 8–9: the deburring program on the RIKO-like arm.
 //!
 //! Fig. 8's program, verbatim, runs through the RRL interpreter of
 //! `forcectl run` on the simulated deburring cell
@@ -19,7 +19,7 @@
 //! - the wrist torques stay within ±0.5 N m outside the shape change; during
 //!   it the yaw torque (the tool's axis against the tilted normal, 350 mm of
 //!   lever) rises to a few N m and is driven back to zero;
-//! - the force chatters as seed 1 says, from the sensor: with the sensor model
+//! - the force chatters as Nemec & Zlajpah 1994 says, from the sensor: with the sensor model
 //!   (noise 0.4 N, resolution 0.5 N, coupling) the standard deviation of the
 //!   measured force on the flat is more than 5 times that with an ideal sensor.
 

@@ -1,4 +1,4 @@
-//! Seed 1 §2.2 (eq. 10–15): the force loop designed for one joint carries
+//! Nemec & Zlajpah 1994 §2.2 (eq. 10–15): the force loop designed for one joint carries
 //! over to the multi-joint arm when the gears are high.
 //!
 //! On the RIKO-like arm (`forcectl_sim::scenario::multijoint::multijoint_step`):

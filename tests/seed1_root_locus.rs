@@ -1,4 +1,4 @@
-//! Seed 1 §2.1, Fig. 2: the root-locus design of the force loop on the
+//! Nemec & Zlajpah 1994 §2.1, Fig. 2: the root-locus design of the force loop on the
 //! printed reduced G(z) (K_se = 350 N/rad, ξ = 0.997): "unstable above
 //! K_f = 0.132 rad/N, ζ = 0.5 at 0.06 rad/N" — and the same design on the
 //! joint model built from the parameter table.

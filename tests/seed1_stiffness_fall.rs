@@ -1,4 +1,4 @@
-//! Seed 1 §2.3: with a softer contact than designed for, the fixed gain is
+//! Nemec & Zlajpah 1994 §2.3: with a softer contact than designed for, the fixed gain is
 //! slow; the adaptive gain restores the design speed.
 //!
 //! The protocol (REPRODUCTION.md): at 2 s the stiffness falls from 350 to

@@ -1,4 +1,4 @@
-//! Seed 1 §2.3 over a range of stiffness: from 0.1 to 10 times the nominal
+//! Nemec & Zlajpah 1994 §2.3 over a range of stiffness: from 0.1 to 10 times the nominal
 //! 350 N/rad the adaptive gain keeps the loop at its design point. At the
 //! adapted gain (the last of each run) and the true stiffness, the design
 //! tools give every closed-loop pole inside the unit circle and the dominant

@@ -1,4 +1,4 @@
-//! Seed 1 §3: "Due to the interpolation algorithm and data exchange between
+//! Nemec & Zlajpah 1994 §3: "Due to the interpolation algorithm and data exchange between
 //! the main and the axis CPU a delay of 0.02 s appears in the force feedback
 //! loop." Measured on the core's AxisLink at the axis CPU's ticks: a
 //! main-loop set-point step is reached 20 ms later within one 1.6 ms axis

@@ -1,4 +1,4 @@
-//! Seed 2 §4 (Tables 2–4) and §6.1 (Fig. 6–8) against the simulated UR3:
+//! Pérez-Ubeda et al. 2020 §4 (Tables 2–4) and §6.1 (Fig. 6–8) against the simulated UR3:
 //! the steady-state force of every inner loop (absolute position,
 //! incremental position, velocity; Jacobian inverse and transpose) under
 //! the P, PV and P+FF outer laws, and the force along a lateral stroke.
@@ -7,7 +7,7 @@
 //!
 //! The UR3 (models/ur3.*, elastic joints of Table 5, 50 µs plant step) holds
 //! a 5 mm ball probe straight down at x = −0.30 m, z = 0.10 m over a
-//! frictionless aluminium plane (5·10⁶ N/m; seed 2 §2 analyses a
+//! frictionless aluminium plane (5·10⁶ N/m; Pérez-Ubeda et al. 2020 §2 analyses a
 //! "frictionless and elastically compliant plane"). The robot's own loop
 //! runs every 8 ms with [`InnerLoopConfig::ur3`]'s gains; the outer law is
 //! the core's [`OuterLaw`] on the z axis only (`S_f = diag(0, 0, 1, 0, 0,
@@ -63,7 +63,7 @@ const RADIUS: f64 = 0.005;
 const F_D: f64 = -5.0;
 const PERIOD: f64 = 0.008;
 /// Outer P gains: m/N for the position loops, (m/s)/N for the velocity
-/// loops (seed 2 Table 6's 0.001). Small enough for every loop to be
+/// loops (Pérez-Ubeda et al. 2020 Table 6's 0.001). Small enough for every loop to be
 /// stable: the force loop closes over the 8 ms loop and the 33 Hz
 /// motor-spring modes, which only the joints' 5 % damping damps in contact.
 const KPF_POSITION: f64 = 1e-4;
@@ -179,7 +179,7 @@ fn tick(
 /// exactly with `K̃` at the pose the arm rests at (the loop maps its error
 /// with the `J` of the current pose), so the prediction uses `C_zz` there,
 /// and the zero-error feed-forward is recomputed every period from the
-/// current `J`, as seed 2 §4.2.3 says it must ("it is necessary to know the
+/// current `J`, as Pérez-Ubeda et al. 2020 §4.2.3 says it must ("it is necessary to know the
 /// Jacobian matrix to calculate the stiffness in each sampling period"):
 /// the P law of the core plus `FF(q_k)`. The Jacobian-transpose loops use
 /// the core's P+FF law with the constant gain `K_ff` = eq. 45/53/63.
@@ -222,7 +222,7 @@ fn steady_state(mode: Mode, mapping: Mapping, which: Law) -> (f64, f64) {
     (mean, predicted)
 }
 
-/// Seed 2 Tables 2–4 as printed, evaluated with the full matrices, z row:
+/// Pérez-Ubeda et al. 2020 Tables 2–4 as printed, evaluated with the full matrices, z row:
 /// `(I + K S_f K_pf + K S_f C_e)⁻¹ (K S_f K_pf f_d − K S_f x_e)` with
 /// `C_e = S_f / k_e` for the absolute loop (eq. 41, 43), without the
 /// environment terms for the others (eq. 49, 51, 59, 61).
@@ -293,8 +293,8 @@ fn stiffness_z(s: &Setup, icfg: &InnerLoopConfig<6>, q: &SVector<f64, 6>) -> (f6
     (kx[(2, 2)], 1.0 / czz(icfg, s, q))
 }
 
-/// Runs the stroke of seed 2 Fig. 5–8: settle 2 s at y = 0 with P+FF (the
-/// constant feed-forward gain of seed 2 §6.2.2, chosen for zero error at the
+/// Runs the stroke of Pérez-Ubeda et al. 2020 Fig. 5–8: settle 2 s at y = 0 with P+FF (the
+/// constant feed-forward gain of Pérez-Ubeda et al. 2020 §6.2.2, chosen for zero error at the
 /// start), then slide along +y at 20 mm/s to y = 0.20 m over the polymer
 /// plate (μ = 0.3). Returns (y, f_z, K_z of eq. 12, 1/C_zz) every 80 ms of
 /// the stroke.
@@ -322,7 +322,7 @@ fn stroke(mode: Mode, mapping: Mapping) -> Vec<(f64, f64, f64, f64)> {
     out
 }
 
-/// Seed 2 Fig. 7 and 8: along the lateral stroke eq. 12's `K_z` falls
+/// Pérez-Ubeda et al. 2020 Fig. 7 and 8: along the lateral stroke eq. 12's `K_z` falls
 /// towards the end, and with the incremental position loop by Jacobian
 /// inverse (whose active stiffness is `α K_x`) the force follows it down;
 /// with the velocity loop by Jacobian transpose it stays at `f_d`.

@@ -1,4 +1,4 @@
-//! Seed 2 §6.1 (Fig. 6–8): the ranking of the inner loops along a lateral
+//! Pérez-Ubeda et al. 2020 §6.1 (Fig. 6–8): the ranking of the inner loops along a lateral
 //! stroke on the simulated UR3, on the polymer plate and on aluminium.
 //!
 //! Paper: the absolute position loop is the worst (it depends on the

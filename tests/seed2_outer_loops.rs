@@ -1,4 +1,4 @@
-//! Seed 2 §6.2 (Fig. 9–10, Table 6): the outer laws on the velocity loop.
+//! Pérez-Ubeda et al. 2020 §6.2 (Fig. 9–10, Table 6): the outer laws on the velocity loop.
 //!
 //! Paper (UR3, aluminium probe, 5 N): "the error is very small for all the
 //! outer loops" (0.02–0.29 %, standard deviations 0.43–0.61 N); the

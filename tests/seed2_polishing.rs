@@ -1,4 +1,4 @@
-//! Seed 2 §6.3 (Fig. 11–12, Table 8): polishing with the flexible pad.
+//! Pérez-Ubeda et al. 2020 §6.3 (Fig. 11–12, Table 8): polishing with the flexible pad.
 //!
 //! Paper: with PIV on the velocity loop the mean is within 1 % of 5 N and
 //! 10 N (standard deviations 0.26 and 0.30 N); without force control the

@@ -1,4 +1,4 @@
-//! Seed 2 Table 7: the prioritization matrix of the outer loops, and what
+//! Pérez-Ubeda et al. 2020 Table 7: the prioritization matrix of the outer loops, and what
 //! Tables 6 and 8 count as "N° Picks".
 //!
 //! - **Weights.** The printed 46/19/11/11/4/4/6 % sum to 101 % and do not

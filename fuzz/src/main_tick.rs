@@ -5,7 +5,7 @@
 //!
 //! A [`ForceController`] (conditioner → FSEL selection → law → eq. 1
 //! combination → guard) with one of four laws: `Adaptive<OuterLaw>` (PIV),
-//! `Adaptive<IncrementalPi>` (seed 1 eq. 9 with the adaptive gain of
+//! `Adaptive<IncrementalPi>` (Nemec & Zlajpah 1994 eq. 9 with the adaptive gain of
 //! eq. 17–18), and the same two laws without adaptation (so that their gains
 //! can be set from outside); `N = 1` (a joint, one sensor channel) or
 //! `N = 6` (a Cartesian task, a six-channel sensor); `f32` or `f64`. Its
@@ -107,9 +107,9 @@ pub fn run(data: &[u8]) {
 /// The law under the controller.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
-    /// `Adaptive<OuterLaw>` with PIV gains (seed 2 eq. 9).
+    /// `Adaptive<OuterLaw>` with PIV gains (Pérez-Ubeda et al. 2020 eq. 9).
     AdaptivePiv,
-    /// `Adaptive<IncrementalPi>` (seed 1 eq. 9, 17–18).
+    /// `Adaptive<IncrementalPi>` (Nemec & Zlajpah 1994 eq. 9, 17–18).
     AdaptivePi,
     /// `OuterLaw` (PIV) alone, gains set from outside.
     Piv,

@@ -1,4 +1,4 @@
-"""Seed 1 Fig. 5–6 from Python: the fixed and the adaptive gain through a
+"""Nemec & Zlajpah 1994 Fig. 5–6 from Python: the fixed and the adaptive gain through a
 stiffness change, run by the Rust scenario."""
 
 import numpy as np
@@ -34,7 +34,7 @@ def test_adaptive_gain_is_k0_over_the_estimate(rise: forcectl.StiffnessChange) -
     d = rise.design
     assert d["k0"] == pytest.approx(d["gain"] * NOMINAL, rel=1e-12)
     a = rise.adaptive
-    # Seed 1 eq. 17 at every tick: K_f K̂_se = K_0.
+    # Nemec & Zlajpah 1994 eq. 17 at every tick: K_f K̂_se = K_0.
     np.testing.assert_allclose(a.gain * a.estimate, d["k0"], rtol=1e-12)
     # The fixed gain stays the design gain; it has no estimate.
     np.testing.assert_array_equal(rise.fixed.gain, d["gain"])

@@ -1,4 +1,4 @@
-"""Seed 2's elastic-joint UR3 (eq. 1–2) from Python: closed-form steady states."""
+"""Pérez-Ubeda et al.'s elastic-joint UR3 (eq. 1–2) from Python: closed-form steady states."""
 
 import pathlib
 

@@ -7,7 +7,7 @@ import forcectl
 
 
 def test_incremental_pi_step_response_is_closed_form() -> None:
-    # q_d(k) = K_f ((k + 1) - k ξ) for a unit error from rest (seed 1 eq. 9).
+    # q_d(k) = K_f ((k + 1) - k ξ) for a unit error from rest (Nemec & Zlajpah 1994 eq. 9).
     pi = forcectl.IncrementalPi(0.06, 0.997, max=100.0, max_rate=1e4)
     out = pi.run(np.ones(50))
     k = np.arange(50)

@@ -1,4 +1,4 @@
-"""The printed G(z) of seed 1 with the PI of eq. 9 against python-control."""
+"""The printed G(z) of Nemec & Zlajpah 1994 with the PI of eq. 9 against python-control."""
 
 import control
 import numpy as np

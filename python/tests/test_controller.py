@@ -46,7 +46,7 @@ def test_the_force_loop_settles_on_the_reference() -> None:
 
 
 def test_a_position_axis_follows_the_path_and_a_force_axis_the_law() -> None:
-    # Seed 1 eq. 1: y_d = S x_f + (I - S) x_p, axis 0 force controlled on
+    # Nemec & Zlajpah 1994 eq. 1: y_d = S x_f + (I - S) x_p, axis 0 force controlled on
     # channel 1, axis 1 on the path.
     pi = forcectl.IncrementalPi([0.002, 0.002], 0.5, max=1.0, max_rate=100.0, period=0.01)
     ctl = forcectl.ForceController(pi, range=200.0, max_speed=100.0, max_deviation=0.1, selection=[1, 0])

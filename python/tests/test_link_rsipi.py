@@ -2,7 +2,7 @@
 peer written elsewhere: rsipi's EchoServer plays the robot (it owns the IPOC
 clock, checks every <Sen> answer's SENTYPE and IPOC echo, counts faulty
 packets and applies RKorr as a relative correction), forcectl drive runs
-seed 1's deburring program against it. Loopback only: the EchoServer's
+Nemec & Zlajpah's deburring program against it. Loopback only: the EchoServer's
 socket, which binds every interface, is bound to 127.0.0.1 here."""
 
 import re

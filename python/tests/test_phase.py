@@ -1,4 +1,4 @@
-"""The task-phase machine from Python: the transitions of seed 2 §5.3 on a
+"""The task-phase machine from Python: the transitions of Pérez-Ubeda et al. 2020 §5.3 on a
 scripted force, the velocity and gain scale of each phase, a refused
 command and the configuration errors."""
 
@@ -8,7 +8,7 @@ import forcectl
 
 
 def machine() -> forcectl.PhaseMachine:
-    # 10 ms ticks, approach at 2 mm/s, depart 10 mm (seed 1 Fig. 8).
+    # 10 ms ticks, approach at 2 mm/s, depart 10 mm (Nemec & Zlajpah 1994 Fig. 8).
     return forcectl.PhaseMachine(0.01, 0.002, 0.01)
 
 

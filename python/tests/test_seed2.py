@@ -1,4 +1,4 @@
-"""Seed 2's experiments from Python (the quick protocols of the Rust
+"""Pérez-Ubeda et al.'s experiments from Python (the quick protocols of the Rust
 experiments): the inner-loop ranking of §6.1, the outer laws of §6.2 and
 polishing of §6.3."""
 

@@ -1,6 +1,6 @@
 //! `forcectl`: the forcectl controller binary.
 //!
-//! - `forcectl design`: root-locus design of the force loop of seed 1
+//! - `forcectl design`: root-locus design of the force loop of Nemec & Zlajpah 1994
 //!   (Nemec & Zlajpah 1994, §2.1, Fig. 2): critical gain, gain for a damping
 //!   ratio, the root locus as CSV and SVG.
 //! - `forcectl reproduce`: runs every paper claim implemented so far and
@@ -8,7 +8,7 @@
 //!   table, plots, traces and an MCAP log into an output folder.
 //! - `forcectl identify`: the force loop's plant from a logged run (ARX with
 //!   delay and order selection), the design on it, a model file and a plot.
-//! - `forcectl run`: an RRL task program (seed 1 Fig. 8; the language is
+//! - `forcectl run`: an RRL task program (Nemec & Zlajpah 1994 Fig. 8; the language is
 //!   [`forcectl_cli::program`]) on a simulated robot, logged to MCAP, paced
 //!   to its period on request.
 
@@ -32,15 +32,15 @@ const LONG_ABOUT: &str = "\
 Force control for robots whose controllers only take position or velocity commands.
 
 An outer force loop turns the force error into position commands for the robot's own
-motion controller (seed 1: Nemec & Zlajpah 1994, adaptive force control of the RIKO 106).
+motion controller (Nemec & Zlajpah 1994, adaptive force control of the RIKO 106).
 This binary designs that loop, reproduces the paper's claims in the simulator and runs
-task programs (an RRL subset, seed 1 Fig. 8) on a simulated robot.";
+task programs (an RRL subset, Nemec & Zlajpah 1994 Fig. 8) on a simulated robot.";
 
 const AFTER_LONG_HELP: &str = "\
 Examples:
-  forcectl run models/programs/deburring.rrl --mcap run.mcap   seed 1's Fig. 8 program on the RIKO-like arm
-  forcectl run models/programs/polishing.rrl --robot models/ur3   seed 2's polishing task on the UR3
-  forcectl design                                  seed 1's printed G(z), K_se = 350 N/rad, xi = 0.997
+  forcectl run models/programs/deburring.rrl --mcap run.mcap   Nemec & Zlajpah's Fig. 8 program on the RIKO-like arm
+  forcectl run models/programs/polishing.rrl --robot models/ur3   Pérez-Ubeda et al.'s polishing task on the UR3
+  forcectl design                                  Nemec & Zlajpah's printed G(z), K_se = 350 N/rad, xi = 0.997
   forcectl design --plant joint --plot locus.svg   the joint model with its 20 ms loop delay, plotted
   forcectl reproduce --out out                     every claim: table on stdout, files in out/
 
@@ -57,10 +57,10 @@ struct Cli {
 /// Which single-joint plant the force loop is designed on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum PlantArg {
-    /// Seed 1's printed reduced G(z) at 10 ms (§2.1): position loop, anti-alias filter and one
+    /// Nemec & Zlajpah's printed reduced G(z) at 10 ms (§2.1): position loop, anti-alias filter and one
     /// sample of delay already inside.
     Printed,
-    /// Seed 1's joint model (eq. 5-8, parameter table) with the anti-alias filter a/(s+a),
+    /// Nemec & Zlajpah's joint model (eq. 5-8, parameter table) with the anti-alias filter a/(s+a),
     /// a = 50 rad/s, sampled with a zero-order hold at 10 ms, and the loop delay.
     Joint,
 }
@@ -102,7 +102,7 @@ enum Command {
     /// Root-locus design of the force loop: critical gain and the gain for a damping ratio.
     #[command(
         long_about = "\
-Root-locus design of seed 1's force loop (§2.1, Fig. 2): the PI law of eq. 9,
+Root-locus design of Nemec & Zlajpah's force loop (§2.1, Fig. 2): the PI law of eq. 9,
 K_f (1 - xi z^-1)/(1 - z^-1), around the plant G(z) and the stiffness K_se, closed with unity
 feedback. Prints the critical gain (the smallest K_f at which a closed-loop pole reaches the
 unit circle), the gain at which the dominant complex pair has damping ratio zeta, and their
@@ -110,7 +110,7 @@ ratio; writes the root locus as CSV and as an SVG plot on request.",
         after_long_help = "\
 Examples:
   forcectl design
-      seed 1's printed G(z): critical 0.2244 rad/N, zeta = 0.5 at 0.0997 rad/N, ratio 2.25
+      Nemec & Zlajpah's printed G(z): critical 0.2244 rad/N, zeta = 0.5 at 0.0997 rad/N, ratio 2.25
       (the paper prints 0.132 and 0.06, ratio 2.2)
   forcectl design --kse 595
       the stiffness at which the printed G(z) gives the paper's 0.132 rad/N
@@ -143,7 +143,7 @@ Examples:
     /// Identify the force loop's plant from a logged run and design the gain on it.
     #[command(long_about = IDENTIFY_LONG_ABOUT, after_long_help = IDENTIFY_AFTER_LONG_HELP)]
     Identify(IdentifyArgs),
-    /// Run an RRL task program (seed 1 Fig. 8) on a simulated robot.
+    /// Run an RRL task program (Nemec & Zlajpah 1994 Fig. 8) on a simulated robot.
     #[command(long_about = RUN_LONG_ABOUT, after_long_help = RUN_AFTER_LONG_HELP)]
     Run(RunArgs),
     /// Run an RRL task or a constant-force hold on a robot: KUKA RSI or ABB EGM.
@@ -221,11 +221,11 @@ Examples:
       a log of forcectl run, its third force axis";
 
 const RUN_LONG_ABOUT: &str = "\
-Runs a task program written in the RRL subset of seed 1 (Fig. 8) on a simulated robot: the
+Runs a task program written in the RRL subset of Nemec & Zlajpah 1994 (Fig. 8) on a simulated robot: the
 program is parsed and checked against the robot and its cell first (a bad program is reported
 with file, line and column, and nothing is written), then executed by a fixed-rate loop at the
 robot's main period (10 ms on the RIKO, 8 ms on the UR3): the force controller of the core (incremental PI of
-seed 1 eq. 9 behind the adaptive gain of §2.3, the hybrid combination of eq. 1, the guard, the
+Nemec & Zlajpah 1994 eq. 9 behind the adaptive gain of §2.3, the hybrid combination of eq. 1, the guard, the
 task phases) against the simulated arm, logging to MCAP off the loop through a bounded queue.
 At the end it prints the steps with their times, per FTRACK the phases and the force
 statistics, the pacing's overruns and the log's message counts and drops.
@@ -254,12 +254,12 @@ The full reference is the documentation of forcectl_cli::program.
 The robot (--robot) is a model path without extension: models/riko106 loads models/riko106.urdf
 and models/riko106.toml (the .urdf with its .toml beside it works too). Its file stem chooses the
 simulated cell; there are two:
-  riko106  seed 1's deburring cell (§4): the RIKO-like arm under the split timing (10 ms main
+  riko106  Nemec & Zlajpah's deburring cell (§4): the RIKO-like arm under the split timing (10 ms main
            CPU, 1.6 ms axis CPU, 20 ms loop delay), Fig. 8's tool with a three-channel wrist
            sensor (channel 1 the normal force, 2 and 3 the torques about the tool's y and z), an
            edge with a bump; location 1 is the start of the edge, input 0 the switch at its end;
            approach at 10 mm/s.
-  ur3      seed 2's polishing cell (§5.3, §6.3): the UR3 with elastic joints, its Cartesian
+  ur3      Pérez-Ubeda et al.'s polishing cell (§5.3, §6.3): the UR3 with elastic joints, its Cartesian
            position loop at 8 ms, the HEX-EB165 six-axis sensor at the TCP (channels Fx Fy Fz
            Tx Ty Tz in the tool frame), the ball with the flexible polishing pad pointing down
            on an aluminium plate 1 mm lower than taught and tilted; location 1 is the TCP on the
@@ -281,7 +281,7 @@ Examples:
   forcectl run models/programs/deburring.rrl --mcap deburr.mcap --realtime
       the same at its 10 ms period against the wall clock, logged
   forcectl run models/programs/polishing.rrl --robot models/ur3 --mcap polish.mcap
-      seed 2's polishing task on the UR3: 5 N, then 10 N, logged
+      Pérez-Ubeda et al.'s polishing task on the UR3: 5 N, then 10 N, logged
   forcectl run my.rrl --signal 0=12.5
       input 0 goes high 12.5 s into the run (for UNTIL SIG 0)";
 
@@ -383,7 +383,7 @@ pub(crate) struct IdentifyArgs {
 /// Arguments of `forcectl design`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct DesignArgs {
-    /// The plant: seed 1's printed G(z), or the joint model built from the parameter table.
+    /// The plant: Nemec & Zlajpah's printed G(z), or the joint model built from the parameter table.
     #[arg(long, value_enum, default_value = "printed")]
     pub(crate) plant: PlantArg,
     /// Sensor + environment stiffness K_se, N/rad (> 0).

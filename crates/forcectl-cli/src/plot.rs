@@ -1,4 +1,4 @@
-//! SVG plots: the root locus (seed 1 Fig. 2) and time series (Fig. 5, 6).
+//! SVG plots: the root locus (Nemec & Zlajpah 1994 Fig. 2) and time series (Fig. 5, 6).
 
 use plotters::prelude::*;
 

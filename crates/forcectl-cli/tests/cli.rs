@@ -26,7 +26,7 @@ fn entries(dir: &Path) -> Vec<String> {
 
 #[test]
 fn design_prints_the_printed_g_numbers() {
-    // Seed 1's printed G(z), K_se = 350 N/rad, ξ = 0.997: the critical gain
+    // Nemec & Zlajpah's printed G(z), K_se = 350 N/rad, ξ = 0.997: the critical gain
     // in closed form is −2 D(−1) / (K_se (1 + ξ) N(−1)) = 0.22442 rad/N.
     let o = forcectl(&["design"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -37,7 +37,7 @@ fn design_prints_the_printed_g_numbers() {
     assert!(s.contains("critical gain         K_f = 0.2244 rad/N"), "{s}");
     assert!(s.contains("gain for zeta = 0.5   K_f = 0.09968 rad/N"), "{s}");
     assert!(s.contains("ratio                 2.252"), "{s}");
-    assert!(s.contains("seed 1 prints"), "{s}");
+    assert!(s.contains("Nemec & Zlajpah 1994 prints"), "{s}");
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! Every fault of a robot link, injected by `forcectl emulate --inject` at
-//! cycle 200 of seed 1's deburring program over RSI at 12 ms (the FTRACK has
+//! cycle 200 of Nemec & Zlajpah's deburring program over RSI at 12 ms (the FTRACK has
 //! started: the tool presses 70 N on the edge), with the driver's documented
 //! action and its numbers (forcectl_link::link's fault table). In every run
 //! no commanded step exceeds the driver's per-cycle limit, 1000 mm/s times

@@ -1,4 +1,4 @@
-//! Seed 1's deburring program through `forcectl drive` ↔ `forcectl emulate`
+//! Nemec & Zlajpah's deburring program through `forcectl drive` ↔ `forcectl emulate`
 //! on loopback, over KUKA RSI and ABB EGM at 12 ms, against the same program
 //! run in process on the same cell: the normal force's mean, standard
 //! deviation and maximum within 10 % (with every answer in time the link

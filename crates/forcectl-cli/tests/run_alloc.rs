@@ -1,5 +1,5 @@
 //! The loop of `forcectl run` allocates nothing once it runs: every tick of
-//! Fig. 8's deburring program and of seed 2's polishing program — the interpreter with the core's controller,
+//! Fig. 8's deburring program and of Pérez-Ubeda et al.'s polishing program — the interpreter with the core's controller,
 //! the messages to the log queue, and the simulated robot — under the
 //! workspace's counting allocator.
 

@@ -193,7 +193,7 @@ fn the_ros2_log_holds_the_samples_of_the_json_log() {
     assert!(err.contains("json") && err.contains("ros2"), "the formats are listed: {err}");
 }
 
-/// Seed 2's polishing program on the UR3: the summary's statistics, and the
+/// Pérez-Ubeda et al.'s polishing program on the UR3: the summary's statistics, and the
 /// log with one message per tick on every signal channel, read back.
 #[test]
 fn the_polishing_program_runs_on_the_ur3_and_logs() {

@@ -1,4 +1,4 @@
-//! `models/programs/polishing.rrl` on the UR3 polishing cell (seed 2 §5.3
+//! `models/programs/polishing.rrl` on the UR3 polishing cell (Pérez-Ubeda et al. 2020 §5.3
 //! and §6.3): the program runs to its end, each FTRACK holds its normal
 //! force on the stroke (5 N, then 10 N) on a plate that is not where the
 //! program was taught, and the approach keeps to its speed.
@@ -10,7 +10,7 @@ use forcectl_sim::env::geometry::{Material, Pad, series};
 use forcectl_sim::robot::UR3_CARTESIAN_STIFFNESS;
 use forcectl_sim::scenario::seed2::{PERIOD, sensor_config};
 
-/// Seed 2 Table 6: PIV's proportional gain, (m/s)/N.
+/// Pérez-Ubeda et al. 2020 Table 6: PIV's proportional gain, (m/s)/N.
 const K_PF: f64 = 0.001;
 
 fn program() -> String {

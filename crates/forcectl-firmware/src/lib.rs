@@ -1,7 +1,7 @@
 //! # forcectl-firmware — the adaptive force loop on a Cortex-M4F
 //!
 //! The core crate [`forcectl`] compiled for `thumbv7em-none-eabihf` and run,
-//! in `f32`, against a plant compiled into the firmware: seed 1's adaptive
+//! in `f32`, against a plant compiled into the firmware: Nemec & Zlajpah's adaptive
 //! single-joint force loop (the incremental PI of eq. 9 behind the
 //! model-reference adaptive gain `K_f = K_0 / K̂_se` of §2.3) on the printed
 //! reduced `G(z)` of §2.1, pressing on a contact whose stiffness rises from
@@ -14,7 +14,7 @@
 //! `tests/qemu.rs` builds the firmware, runs it under
 //! `qemu-system-arm -machine mps2-an386` and compares the two traces.
 //!
-//! - [`plant`]: the fixture — seed 1's `G(z)` and a unilateral contact;
+//! - [`plant`]: the fixture — Nemec & Zlajpah's `G(z)` and a unilateral contact;
 //! - [`scenario`]: the controller, the closed loop and the per-tick record.
 
 #![no_std]

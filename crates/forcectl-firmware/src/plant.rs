@@ -1,4 +1,4 @@
-//! The plant compiled into the firmware: seed 1's printed reduced `G(z)` and
+//! The plant compiled into the firmware: Nemec & Zlajpah's printed reduced `G(z)` and
 //! a unilateral spring contact.
 //!
 //! This is the firmware's **test fixture**, not a library: one fixed joint
@@ -8,15 +8,15 @@
 
 use forcectl::Scalar;
 
-/// Numerator of seed 1's printed reduced `G(z)` (§2.1), the coefficients of
+/// Numerator of Nemec & Zlajpah's printed reduced `G(z)` (§2.1), the coefficients of
 /// `z^-1 … z^-4` (the `z^0` term is zero: the plant is strictly proper).
 pub const NUMERATOR: [f64; 4] = [0.0221, -0.0180, -0.0029, -0.00007];
 
-/// Denominator of seed 1's printed reduced `G(z)`, the coefficients of
+/// Denominator of Nemec & Zlajpah's printed reduced `G(z)`, the coefficients of
 /// `z^-1 … z^-4` after the leading 1.
 pub const DENOMINATOR: [f64; 4] = [-1.4488, 0.4738, -0.0005, -0.00004];
 
-/// One joint of seed 1 (§2.1, the RIKO 106's third joint) as its printed
+/// One joint of Nemec & Zlajpah 1994 (§2.1, the RIKO 106's third joint) as its printed
 /// reduced discrete transfer function at `T_s = 10 ms`, from the commanded
 /// joint position `q_d` to the joint position `q` (rad):
 ///
@@ -29,7 +29,7 @@ pub const DENOMINATOR: [f64; 4] = [-1.4488, 0.4738, -0.0005, -0.00004];
 /// ```
 ///
 /// As printed, `G(1) = 0.00113 / 0.02446 ≈ 0.046` rather than 1 (the
-/// reduction of seed 1's footnote 4 keeps the dynamics, not the static gain);
+/// reduction of Nemec & Zlajpah's footnote 4 keeps the dynamics, not the static gain);
 /// the integrating force law makes the settled force independent of it. The
 /// sample delay and the anti-alias filter of the force loop are inside
 /// `G(z)`, so the force read at tick `k` belongs to `q(k)`.
@@ -89,7 +89,7 @@ impl<T: Scalar> Default for ReducedJoint<T> {
     }
 }
 
-/// The unilateral spring contact of seed 1 eq. 4 with a stiffness that may
+/// The unilateral spring contact of Nemec & Zlajpah 1994 eq. 4 with a stiffness that may
 /// change while in contact:
 ///
 /// ```text

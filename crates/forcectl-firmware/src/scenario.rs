@@ -1,10 +1,10 @@
-//! The firmware's scenario: seed 1's adaptive force loop (§2.1, §2.3)
+//! The firmware's scenario: Nemec & Zlajpah's adaptive force loop (§2.1, §2.3)
 //! pressing on a contact whose stiffness rises mid-run.
 //!
 //! The same code runs on the host (the reference) and on the Cortex-M4F
 //! target; one [`Record`] per 10 ms tick is what they print and compare.
 //!
-//! **Why a minute of simulated time.** With seed 1's `ξ = 0.997` the PI of
+//! **Why a minute of simulated time.** With Nemec & Zlajpah's `ξ = 0.997` the PI of
 //! eq. 9 integrates with `K_f (1 − ξ)` per tick, and the printed `G(z)` has
 //! a static gain of only 0.046 (see [`ReducedJoint`]): the closed loop keeps
 //! a real pole at `z ≈ 0.9985`, a time constant of about 6.7 s. The force
@@ -24,14 +24,14 @@ use nalgebra::Vector1;
 
 use crate::plant::{Contact, ReducedJoint};
 
-/// Main-loop period `T_s`, s (seed 1 §2.1 and §3).
+/// Main-loop period `T_s`, s (Nemec & Zlajpah 1994 §2.1 and §3).
 pub const PERIOD: f64 = 0.01;
 /// Ticks in a run: 60 s of simulated time.
 pub const TICKS: u32 = 6000;
 /// The tick from which the contact is stiffer: 30 s into the run, once the
 /// force has settled on the design stiffness.
 pub const RISE_TICK: u32 = 3000;
-/// Sensor + environment stiffness before [`RISE_TICK`], N/rad (seed 1
+/// Sensor + environment stiffness before [`RISE_TICK`], N/rad (Nemec & Zlajpah 1994
 /// §2.1's `K_se`).
 pub const STIFFNESS_BEFORE: f64 = 350.0;
 /// Stiffness from [`RISE_TICK`] on, N/rad: four times the design value, so
@@ -42,14 +42,14 @@ pub const FORCE_REF: f64 = 10.0;
 /// The contact position `q_c`, rad: the joint starts touching the surface.
 pub const SURFACE: f64 = 0.0;
 /// Design force gain `K_f`, rad/N, and the adaptive law's initial and
-/// largest gain (seed 1 §2.1). On the printed `G(z)` with `K_se = 350 N/rad`
+/// largest gain (Nemec & Zlajpah 1994 §2.1). On the printed `G(z)` with `K_se = 350 N/rad`
 /// the loop of eq. 9 (`ξ = 0.997`) is critical at `K_f ≈ 0.224` and has
 /// `ζ = 0.5` at `K_f ≈ 0.0997`: 0.06 is well damped. At 1400 N/rad the same
 /// 0.06 acts as 0.24 at 350 N/rad, beyond critical.
 pub const GAIN: f64 = 0.06;
-/// Zero `ξ` of the PI of seed 1 eq. 9 (seed 1 §2.1).
+/// Zero `ξ` of the PI of Nemec & Zlajpah 1994 eq. 9 (Nemec & Zlajpah 1994 §2.1).
 pub const XI: f64 = 0.997;
-/// The reference loop gain `K_0 = K_f K_se` of seed 1 eq. 17–18
+/// The reference loop gain `K_0 = K_f K_se` of Nemec & Zlajpah 1994 eq. 17–18
 /// (`0.06 × 350 = 21`): the adaptive law keeps `K_f K̂_se = K_0`.
 pub const K0: f64 = GAIN * STIFFNESS_BEFORE;
 
@@ -100,14 +100,14 @@ impl<T: FromStr> Record<T> {
     }
 }
 
-/// The controller the firmware runs: seed 1's incremental PI (eq. 9) behind
+/// The controller the firmware runs: Nemec & Zlajpah's incremental PI (eq. 9) behind
 /// the adaptive gain (§2.3), inside the composed main tick, one joint and
 /// one sensor channel.
 pub type Controller<T> = ForceController<T, Adaptive<T, IncrementalPi<T, 1>, 1>, 1, 1>;
 
 /// Builds the [`Controller`] of the scenario; `adaptive = false` leaves the
 /// estimator disarmed, so the law keeps the design gain (the non-adaptive
-/// loop of seed 1 Fig. 5).
+/// loop of Nemec & Zlajpah 1994 Fig. 5).
 ///
 /// - conditioning: range and saturation 500 N, no deadband, no bias (the
 ///   sensor counts as calibrated, so adaptation is armed at once), no stuck

@@ -1,4 +1,4 @@
-//! The firmware's plant fixture against hand-computed values of seed 1's
+//! The firmware's plant fixture against hand-computed values of Nemec & Zlajpah's
 //! printed `G(z)`.
 
 use forcectl_firmware::plant::{Contact, DENOMINATOR, NUMERATOR, ReducedJoint};

@@ -1,6 +1,6 @@
-//! The firmware's scenario on the host: seed 1's adaptive loop (§2.3) keeps
+//! The firmware's scenario on the host: Nemec & Zlajpah's adaptive loop (§2.3) keeps
 //! `K_f K̂_se = K_0`, re-learns the stiffness after it rises fourfold and
-//! settles the force, where the fixed design gain bounces (seed 1 Fig. 5);
+//! settles the force, where the fixed design gain bounces (Nemec & Zlajpah 1994 Fig. 5);
 //! the `f32` run follows the `f64` run.
 
 mod common;
@@ -19,7 +19,7 @@ fn force_error<T: Copy + Into<f64>>(records: &[Record<T>]) -> f64 {
     records.iter().map(|r| (r.force.into() - FORCE_REF).abs()).fold(0.0, f64::max)
 }
 
-/// Runs the adaptive scenario and checks seed 1 §2.3's claims; `eps` is the
+/// Runs the adaptive scenario and checks Nemec & Zlajpah 1994 §2.3's claims; `eps` is the
 /// scalar's relative rounding (`2^-24` or `2^-53`).
 fn check_adaptive<T: forcectl::Scalar + Into<f64>>(eps: f64) {
     let mut scenario = Scenario::<T>::new().expect("scenario configuration");
@@ -72,7 +72,7 @@ fn adaptive_loop_relearns_the_stiffness_and_settles_f64() {
 fn fixed_design_gain_bounces_on_the_stiffer_contact() {
     // At 1400 N/rad the design gain 0.06 rad/N acts like 0.24 rad/N at 350,
     // beyond the critical 0.224: the joint bounces off the surface in a
-    // limit cycle (seed 1 Fig. 5), while the adaptive loop is still.
+    // limit cycle (Nemec & Zlajpah 1994 Fig. 5), while the adaptive loop is still.
     let fixed: Vec<Record<f64>> = Scenario::fixed_gain().expect("scenario configuration").collect();
     let adaptive: Vec<Record<f64>> = Scenario::new().expect("scenario configuration").collect();
     let span = |run: &[Record<f64>]| {

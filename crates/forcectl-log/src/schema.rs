@@ -383,7 +383,7 @@ pub struct JointSample {
     #[serde(deserialize_with = "de_axes")]
     pub q_d: Axes,
     /// Motor-side positions θ referred to the link side through the gear
-    /// ratio, rad (seed 2, elastic-joint model eq. 1–5).
+    /// ratio, rad (Pérez-Ubeda et al. 2020, elastic-joint model eq. 1–5).
     #[serde(deserialize_with = "de_axes")]
     pub theta: Axes,
     /// Link-side joint velocities, rad/s.

@@ -28,7 +28,7 @@ pub struct Arm<const N: usize> {
 
 impl<const N: usize> Arm<N> {
     /// Per-joint inertia for the decoupled elastic-arm model at the working
-    /// pose `q` (seed 1 eq. 11; seed 2 §4's low-speed assumptions): the link
+    /// pose `q` (Nemec & Zlajpah 1994 eq. 11; Pérez-Ubeda et al. 2020 §4's low-speed assumptions): the link
     /// side `diag M(q)`, kg m². The motor side is `params.motor_inertia()`.
     pub fn link_inertia_at(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
         self.chain.diagonal_inertia(q)
@@ -47,7 +47,7 @@ impl<const N: usize> Arm<N> {
 ///     "tool0",
 /// )
 /// .unwrap();
-/// assert_eq!(arm.params.stiffness[0], 13323.0); // N m/rad, seed 2 Table 5
+/// assert_eq!(arm.params.stiffness[0], 13323.0); // N m/rad, Pérez-Ubeda et al. 2020 Table 5
 /// ```
 pub fn load_arm<const N: usize>(
     urdf: impl AsRef<Path>,

@@ -23,9 +23,9 @@
 //!
 //! The geometric Jacobian `J(q)` (6×N) maps joint velocities to the TCP's
 //! linear velocity (rows 0–2) and angular velocity (rows 3–5), both in the
-//! base frame: `[v; ω] = J q̇` (seed 2 eq. 3). Its transpose maps a wrench
+//! base frame: `[v; ω] = J q̇` (Pérez-Ubeda et al. 2020 eq. 3). Its transpose maps a wrench
 //! `[f; m]` at the TCP (moment about the TCP, base frame) to joint torques,
-//! `τ = Jᵀ [f; m]` (seed 2 eq. 4). Column `i`, with `z_i` joint `i`'s axis
+//! `τ = Jᵀ [f; m]` (Pérez-Ubeda et al. 2020 eq. 4). Column `i`, with `z_i` joint `i`'s axis
 //! and `p_i` its origin in the base frame and `p` the TCP:
 //!
 //! ```text
@@ -445,7 +445,7 @@ impl<T: RealField + Copy, const N: usize> Chain<T, N> {
     }
 
     /// The geometric Jacobian `J(q)` at the TCP (6×N, linear rows then
-    /// angular rows, base frame; seed 2 eq. 3–4).
+    /// angular rows, base frame; Pérez-Ubeda et al. 2020 eq. 3–4).
     pub fn jacobian(&self, q: &SVector<T, N>) -> SMatrix<T, 6, N> {
         self.jacobian_of(&self.frames(q))
     }
@@ -459,7 +459,7 @@ impl<T: RealField + Copy, const N: usize> Chain<T, N> {
     /// ∂J_i/∂q_n = [ w_i × v_n ; 0 ]           for n >= i  (joint n only moves the TCP)
     /// ```
     ///
-    /// Used for the geometric stiffness `K_g` of seed 2 eq. 14
+    /// Used for the geometric stiffness `K_g` of Pérez-Ubeda et al. 2020 eq. 14
     /// ([`crate::stiffness::geometric_stiffness`]).
     pub fn jacobian_derivative(&self, q: &SVector<T, N>) -> [SMatrix<T, 6, N>; N] {
         let jac = self.jacobian(q);
@@ -479,8 +479,8 @@ impl<T: RealField + Copy, const N: usize> Chain<T, N> {
         out
     }
 
-    /// The joint-space inertia matrix of the links (seed 2 eq. 1's `M(q)`,
-    /// seed 1 eq. 10's link part of `H(q)`), from the Jacobians of the
+    /// The joint-space inertia matrix of the links (Pérez-Ubeda et al. 2020 eq. 1's `M(q)`,
+    /// Nemec & Zlajpah 1994 eq. 10's link part of `H(q)`), from the Jacobians of the
     /// bodies' centres of mass:
     ///
     /// ```text
@@ -489,11 +489,11 @@ impl<T: RealField + Copy, const N: usize> Chain<T, N> {
     ///
     /// `J_v,i`, `J_w,i` are the linear and angular rows of
     /// [`Chain::point_jacobian`] at body `i`'s centre of mass, `R_i` joint
-    /// `i`'s orientation. Rotor inertias are not included (seed 2 keeps them
+    /// `i`'s orientation. Rotor inertias are not included (Pérez-Ubeda et al. 2020 keeps them
     /// apart, as `B` in eq. 2). The kinetic energy of the links is
     /// `½ q̇ᵀ M(q) q̇`. Symmetric positive semi-definite; positive definite
     /// when every joint moves some mass. For the decoupled low-speed models
-    /// (seed 1 eq. 11, seed 2 §4) take its diagonal at the working pose,
+    /// (Nemec & Zlajpah 1994 eq. 11, Pérez-Ubeda et al. 2020 §4) take its diagonal at the working pose,
     /// [`Chain::diagonal_inertia`].
     pub fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
         let f = self.frames(q);
@@ -514,7 +514,7 @@ impl<T: RealField + Copy, const N: usize> Chain<T, N> {
 
     /// The diagonal of [`Chain::mass_matrix`] at `q`: each joint's link-side
     /// inertia with the others held still (kg m² or kg), the "constant,
-    /// diagonal inertia at the working pose" of seed 1 eq. 11 and seed 2 §4.
+    /// diagonal inertia at the working pose" of Nemec & Zlajpah 1994 eq. 11 and Pérez-Ubeda et al. 2020 §4.
     pub fn diagonal_inertia(&self, q: &SVector<T, N>) -> SVector<T, N> {
         self.mass_matrix(q).diagonal()
     }

@@ -7,7 +7,7 @@
 //! Jacobian (6×N, linear rows then angular rows, base frame, at the TCP), its
 //! derivative, and the joint-space inertia matrix `M(q)`. The
 //! [`stiffness`] module maps joint stiffness to Cartesian stiffness at a pose
-//! (seed 2 §4.1, eq. 12, 14, 20, 24, 32; seed 1 eq. 13) and [`ik`] solves the
+//! (Pérez-Ubeda et al. 2020 §4.1, eq. 12, 14, 20, 24, 32; Nemec & Zlajpah 1994 eq. 13) and [`ik`] solves the
 //! inverse kinematics numerically.
 //!
 //! Dimensions used throughout: `N` is the number of movable joints; Cartesian

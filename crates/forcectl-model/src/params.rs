@@ -1,5 +1,5 @@
 //! TOML parameter files: the joint parameters of an arm (elastic-joint model
-//! of seed 2 eq. 1–2, optional DC drives of seed 1 Fig. 1) and seed 1's
+//! of Pérez-Ubeda et al. 2020 eq. 1–2, optional DC drives of Nemec & Zlajpah 1994 Fig. 1) and Nemec & Zlajpah's
 //! single-joint parameter table.
 //!
 //! Every value is checked once here, with an error naming the file, the key
@@ -14,7 +14,7 @@ use serde::Deserialize;
 
 use crate::error::ModelError;
 
-/// Joint parameters of an `N`-joint arm with elastic joints (seed 2 eq. 1–2),
+/// Joint parameters of an `N`-joint arm with elastic joints (Pérez-Ubeda et al. 2020 eq. 1–2),
 /// read by [`load_arm_params`].
 ///
 /// Indices follow the chain from the base; the joint names tie them to the
@@ -29,14 +29,14 @@ pub struct ArmParams<const N: usize> {
     /// The URDF names of the joints, from the base (`robot.joints`).
     pub joint_names: [String; N],
     /// Joint (spring) stiffness `K_q`, N m/rad, > 0 (`joints.stiffness`;
-    /// seed 2 eq. 1–2 and Table 5).
+    /// Pérez-Ubeda et al. 2020 eq. 1–2 and Table 5).
     pub stiffness: SVector<f64, N>,
     /// Damping of the joint springs `D`, N m s/rad, >= 0 (`joints.damping`).
     pub damping: SVector<f64, N>,
     /// Rotor inertia on the motor side, kg m², > 0 (`joints.rotor_inertia`).
     pub rotor_inertia: SVector<f64, N>,
     /// Gear reduction, motor turns per joint turn, > 0 (`joints.reduction`;
-    /// seed 1's `n` is its inverse).
+    /// Nemec & Zlajpah's `n` is its inverse).
     pub reduction: SVector<f64, N>,
     /// Viscous friction on the link side `F_q`, N m s/rad, >= 0
     /// (`joints.link_friction`, default 0).
@@ -52,19 +52,19 @@ pub struct ArmParams<const N: usize> {
 }
 
 impl<const N: usize> ArmParams<N> {
-    /// `K_q` as the diagonal matrix seed 2 uses (eq. 11–12).
+    /// `K_q` as the diagonal matrix Pérez-Ubeda et al. 2020 uses (eq. 11–12).
     pub fn stiffness_matrix(&self) -> SMatrix<f64, N, N> {
         SMatrix::from_diagonal(&self.stiffness)
     }
 
     /// The rotor inertia referred to the joint, `B = reduction² · rotor`
-    /// (seed 2 eq. 2: "the rotor inertia in the gear ratios"), kg m².
+    /// (Pérez-Ubeda et al. 2020 eq. 2: "the rotor inertia in the gear ratios"), kg m².
     pub fn motor_inertia(&self) -> SVector<f64, N> {
         self.rotor_inertia.component_mul(&self.reduction.component_mul(&self.reduction))
     }
 }
 
-/// The DC drive of each joint (seed 1 Fig. 1, eq. 5–8), motor side.
+/// The DC drive of each joint (Nemec & Zlajpah 1994 Fig. 1, eq. 5–8), motor side.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DriveParams<const N: usize> {
     /// Torque constant, N m/A, > 0 (`drive.torque_constant`).
@@ -79,7 +79,7 @@ pub struct DriveParams<const N: usize> {
     pub damping: SVector<f64, N>,
 }
 
-/// Seed 1's parameter table for the third joint of the RIKO 106 (§2.1), read
+/// Nemec & Zlajpah's parameter table for the third joint of the RIKO 106 (§2.1), read
 /// by [`load_seed1_joint`].
 ///
 /// The printed table repeats two symbols: `K_v` is both the velocity
@@ -124,7 +124,7 @@ pub struct Seed1Joint {
 }
 
 impl Seed1Joint {
-    /// Seed 1's gear ratio `n = 1/reduction` (1/70).
+    /// Nemec & Zlajpah's gear ratio `n = 1/reduction` (1/70).
     pub fn gear_ratio(&self) -> f64 {
         1.0 / self.reduction
     }
@@ -330,7 +330,7 @@ fn parse<T: serde::de::DeserializeOwned>(text: &str, file: &str) -> Result<T, Mo
 /// ```
 /// let p = forcectl_model::params::load_arm_params::<6>(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/ur3.toml"))
 ///     .unwrap();
-/// assert_eq!(p.stiffness[2], 4412.0); // seed 2 Table 5, k3
+/// assert_eq!(p.stiffness[2], 4412.0); // Pérez-Ubeda et al. 2020 Table 5, k3
 /// assert_eq!(p.period, 0.008);
 /// ```
 pub fn load_arm_params<const N: usize>(path: impl AsRef<Path>) -> Result<ArmParams<N>, ModelError> {
@@ -394,7 +394,7 @@ pub fn arm_params_from_str<const N: usize>(text: &str, file: &str) -> Result<Arm
     })
 }
 
-/// Reads seed 1's single-joint parameter file (layout: `models/seed1_joint.toml`).
+/// Reads Nemec & Zlajpah's single-joint parameter file (layout: `models/seed1_joint.toml`).
 ///
 /// ```
 /// let j = forcectl_model::params::load_seed1_joint(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/seed1_joint.toml"))

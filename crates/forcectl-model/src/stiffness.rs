@@ -1,19 +1,19 @@
-//! Joint stiffness seen at the tool, as a function of the pose (seed 2 §4.1;
-//! seed 1 §2.2).
+//! Joint stiffness seen at the tool, as a function of the pose (Pérez-Ubeda et al. 2020 §4.1;
+//! Nemec & Zlajpah 1994 §2.2).
 //!
 //! ## Convention
 //!
 //! A wrench `f = [force; moment]` (N, N m; moment about the TCP; base frame)
 //! loads the TCP. The joints yield by `Δq` until their torques balance it,
-//! `K_q Δq = τ = Jᵀ f` (seed 2 eq. 11 with eq. 4), and the TCP moves by
+//! `K_q Δq = τ = Jᵀ f` (Pérez-Ubeda et al. 2020 eq. 11 with eq. 4), and the TCP moves by
 //! `Δx = J Δq` (translation, then a small rotation vector). The Cartesian
-//! stiffness `K_x` is the map `f = K_x Δx` (seed 2 eq. 13). Seed 2 writes the
+//! stiffness `K_x` is the map `f = K_x Δx` (Pérez-Ubeda et al. 2020 eq. 13). Pérez-Ubeda et al. 2020 writes the
 //! same relations with the opposite sign of `f` (the force the robot exerts
 //! on the environment, eq. 1); the stiffness matrices are the same.
 //!
 //! `K_x` is 6×6 with mixed units: N/m in the translational block, N m/rad in
 //! the rotational block, N/rad and N m/m in the coupling blocks. It depends
-//! on the pose through `J(q)` (the point of seed 2 Fig. 7). The matrix-level
+//! on the pose through `J(q)` (the point of Pérez-Ubeda et al. 2020 Fig. 7). The matrix-level
 //! functions here take any square Jacobian `D×D`; those ending in `_at` take
 //! a 6-joint [`Chain`] and a pose.
 //!
@@ -34,7 +34,7 @@ fn finite<T: RealField + Copy, const R: usize, const C: usize>(m: SMatrix<T, R, 
 
 /// The congruence `J⁻ᵀ K J⁻¹` that carries a joint-space stiffness `K` to
 /// the tool; `None` if `J` is singular. The common core of eq. 12, 14, 20,
-/// 24 and 32 of seed 2.
+/// 24 and 32 of Pérez-Ubeda et al. 2020.
 pub fn congruence<T: RealField + Copy, const D: usize>(
     jacobian: &SMatrix<T, D, D>,
     k: &SMatrix<T, D, D>,
@@ -49,8 +49,8 @@ pub fn congruence<T: RealField + Copy, const D: usize>(
     finite(inv.transpose() * k * inv)
 }
 
-/// Seed 2 eq. 12 (Salisbury): the Cartesian stiffness of joint stiffness
-/// `K_q` (diagonal in seed 2, Table 5; any matrix accepted),
+/// Pérez-Ubeda et al. 2020 eq. 12 (Salisbury): the Cartesian stiffness of joint stiffness
+/// `K_q` (diagonal in Pérez-Ubeda et al. 2020, Table 5; any matrix accepted),
 /// `K_x = J⁻ᵀ K_q J⁻¹`. Exact for an unloaded arm; under load see
 /// [`cartesian_stiffness_loaded`].
 ///
@@ -72,7 +72,7 @@ pub fn cartesian_stiffness<T: RealField + Copy, const D: usize>(
     congruence(jacobian, k_q)
 }
 
-/// Seed 2 eq. 14 (Chen & Kao's conservative congruence transformation):
+/// Pérez-Ubeda et al. 2020 eq. 14 (Chen & Kao's conservative congruence transformation):
 /// `K_x = J⁻ᵀ (K_q − K_g) J⁻¹`, with `K_g` the geometric stiffness of the
 /// load ([`geometric_stiffness`]). Under a constant load the joint torques
 /// `τ = J(q)ᵀ f` also change because `J` turns with the pose; differentiating
@@ -86,7 +86,7 @@ pub fn cartesian_stiffness_loaded<T: RealField + Copy, const D: usize>(
     congruence(jacobian, &(k_q - k_g))
 }
 
-/// The geometric stiffness `K_g = [∂Jᵀ/∂q_n f]` of seed 2 eq. 14 (N×N,
+/// The geometric stiffness `K_g = [∂Jᵀ/∂q_n f]` of Pérez-Ubeda et al. 2020 eq. 14 (N×N,
 /// N m/rad): column `n` is `(∂J/∂q_n)ᵀ f`, from the analytic derivative
 /// [`Chain::jacobian_derivative`]. `f` is the wrench at the TCP (base frame)
 /// in the convention of the module docs. For a pure force (zero moment) it
@@ -112,7 +112,7 @@ pub fn series<T: RealField + Copy, const D: usize>(
     finite(a * sum * b)
 }
 
-/// Seed 2 eq. 20, motor-side position control of an elastic joint: the
+/// Pérez-Ubeda et al. 2020 eq. 20, motor-side position control of an elastic joint: the
 /// active stiffness of the motor position loop `K_pθ` and the passive joint
 /// stiffness `K` act in series (eq. 18: `q = θ_d − (K_pθ⁻¹ + K⁻¹) Jᵀ f`),
 /// `K_x = J⁻ᵀ (K_pθ⁻¹ + K⁻¹)⁻¹ J⁻¹` (reduction factor 1, `θ_d = q_d`).
@@ -124,7 +124,7 @@ pub fn motor_position_stiffness<T: RealField + Copy, const D: usize>(
     congruence(jacobian, &series(k_p_theta, k_joint)?)
 }
 
-/// Seed 2 eq. 24, link-side position control: only the active stiffness of
+/// Pérez-Ubeda et al. 2020 eq. 24, link-side position control: only the active stiffness of
 /// the link position loop counts (eq. 23: `q = q_d − K_pq⁻¹ Jᵀ f`; the
 /// joint spring's deflection is corrected by the loop), `K_x = J⁻ᵀ K_pq J⁻¹`.
 pub fn link_position_stiffness<T: RealField + Copy, const D: usize>(
@@ -134,7 +134,7 @@ pub fn link_position_stiffness<T: RealField + Copy, const D: usize>(
     congruence(jacobian, k_pq)
 }
 
-/// Seed 2 eq. 32, link velocity control with a PI loop: at steady state the
+/// Pérez-Ubeda et al. 2020 eq. 32, link velocity control with a PI loop: at steady state the
 /// integral gain acts as a position stiffness (eq. 29–31,
 /// `τ = K_pq q̇_d + K_iq (q_d − q)`), `K_x = J⁻ᵀ K_iq J⁻¹`; the proportional
 /// term only biases the force (`J⁻ᵀ K_pq q̇_d`). A velocity loop without
@@ -146,7 +146,7 @@ pub fn velocity_integral_stiffness<T: RealField + Copy, const D: usize>(
     congruence(jacobian, k_iq)
 }
 
-/// Seed 1 eq. 13: the joint stiffness matrix of a Cartesian
+/// Nemec & Zlajpah 1994 eq. 13: the joint stiffness matrix of a Cartesian
 /// sensor/environment stiffness `K_sc` (6×6), `K_sq = Jᵀ K_sc J` (N×N), the
 /// term that couples the joints of the multi-joint force loop. Needs no
 /// inverse, so it exists for any `N` and at singular poses.

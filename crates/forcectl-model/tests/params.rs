@@ -31,7 +31,7 @@ fn arm_error(toml: &str) -> (ModelError, String) {
 fn ur3_parameters_are_seed2_table5() {
     let p = load_arm_params::<6>(model("ur3.toml")).unwrap();
     assert_eq!(p.name, "UR3");
-    assert_eq!(p.period, 0.008); // 125 Hz, seed 2 §5.1
+    assert_eq!(p.period, 0.008); // 125 Hz, Pérez-Ubeda et al. 2020 §5.1
     assert_eq!(p.stiffness, SVector::from([13323.0, 13323.0, 4412.0, 2729.0, 2729.0, 2729.0]));
     assert_eq!(p.joint_names[5], "wrist_3_joint");
     // B = 101² · rotor inertia.
@@ -43,7 +43,7 @@ fn ur3_parameters_are_seed2_table5() {
     assert_eq!(p.tool * Point3::origin(), Point3::new(0.0, 0.0, 0.10));
 }
 
-/// Every entry of seed 1's §2.1 table, typed from the paper.
+/// Every entry of Nemec & Zlajpah's §2.1 table, typed from the paper.
 #[test]
 fn seed1_joint_is_the_papers_table() {
     let j = load_seed1_joint(model("seed1_joint.toml")).unwrap();
@@ -71,7 +71,7 @@ fn seed1_joint_is_the_papers_table() {
     assert_eq!(j.gear_ratio(), 1.0 / 70.0);
 }
 
-/// The RIKO-like arm's joint 3 drive is seed 1's joint; its rotor inertia
+/// The RIKO-like arm's joint 3 drive is Nemec & Zlajpah's joint; its rotor inertia
 /// plus the link inertia about the elbow, referred to the motor, gives back
 /// H_eff (within 5 %, the spread of M33 over the workspace).
 #[test]
@@ -89,7 +89,11 @@ fn riko_joint3_is_seed1s_joint() {
     let m33 = arm.link_inertia_at(&q)[2];
     let n = s1.gear_ratio();
     let h = (arm.params.motor_inertia()[2] + m33) * n * n;
-    assert!((h - s1.inertia).abs() < 0.05 * s1.inertia, "H_eff from the model {h} vs seed 1 {}", s1.inertia);
+    assert!(
+        (h - s1.inertia).abs() < 0.05 * s1.inertia,
+        "H_eff from the model {h} vs Nemec & Zlajpah 1994 {}",
+        s1.inertia
+    );
     assert!(arm.params.tool.translation.vector == Vector3::new(0.0, 0.0, 0.15));
 }
 

@@ -1,7 +1,7 @@
-//! The stiffness maps of seed 2 §4.1 and seed 1 eq. 13 against the physics
+//! The stiffness maps of Pérez-Ubeda et al. 2020 §4.1 and Nemec & Zlajpah 1994 eq. 13 against the physics
 //! they describe: deflections measured with forward kinematics under joint
 //! springs, equilibria under a preload, closed forms for series springs, and
-//! the pose dependence of K_z along the polishing stroke (seed 2 Fig. 7).
+//! the pose dependence of K_z along the polishing stroke (Pérez-Ubeda et al. 2020 Fig. 7).
 
 mod common;
 
@@ -166,7 +166,7 @@ proptest! {
         prop_assert!(rel(&(k_x * dx), &(f * scale), 0.0) < 1e-5);
     }
 
-    /// Eq. 24 and 32 at steady state, in seed 2's own form: the link
+    /// Eq. 24 and 32 at steady state, in Pérez-Ubeda et al.'s own form: the link
     /// position loop leaves q = q_d − K_pq⁻¹ Jᵀ f (eq. 23), the PI velocity
     /// loop q = q_d + K_iq⁻¹ (K_pq q̇_d − Jᵀ f) (eq. 30); with Δx = x_d − x
     /// from forward kinematics, f = K_x Δx (eq. 24) and f = K_x Δx +
@@ -200,7 +200,7 @@ proptest! {
         prop_assert!(rel(&(k32 * dx + bias), &f, 0.0) < 1e-5, "eq. 32: {}", rel(&(k32 * dx + bias), &f, 0.0));
     }
 
-    /// Seed 1 eq. 13: a Cartesian spring K_sc at the tool seen from the
+    /// Nemec & Zlajpah 1994 eq. 13: a Cartesian spring K_sc at the tool seen from the
     /// joints, K_sq = Jᵀ K_sc J: the joint torques Jᵀ K_sc Δx of a
     /// deflection Δx measured by forward kinematics equal K_sq Δq (relative
     /// 1e-6).
@@ -234,7 +234,7 @@ fn series_of_general_and_zero_springs() {
     assert_eq!(s, Matrix2::from_diagonal_element(500.0));
 }
 
-/// Seed 1 eq. 13 for a planar two-link arm by hand (links 0.3 m, 0.2 m,
+/// Nemec & Zlajpah 1994 eq. 13 for a planar two-link arm by hand (links 0.3 m, 0.2 m,
 /// q = (0, π/2)): J's x, y and rz rows are (−0.2, −0.2), (0.3, 0), (1, 1);
 /// K_sc = diag(100, 200, 0, 0, 0, 5) gives K_sq = [[27, 9], [9, 9]].
 #[test]
@@ -282,7 +282,7 @@ fn f32_stiffness_agrees_with_f64() {
     assert!(rel(&k32, &k64, 0.0) < 1e-3, "{}", rel(&k32, &k64, 0.0));
 }
 
-/// Seed 2 Fig. 7's mechanism. The UR3 polishes with the tool pointing down
+/// Pérez-Ubeda et al. 2020 Fig. 7's mechanism. The UR3 polishes with the tool pointing down
 /// at x = −0.30 m, z = 0.10 m and moves laterally along y from −0.20 m to
 /// +0.20 m. Along the stroke the joint configuration changes, so eq. 12's
 /// K_z = K_x[z, z] with Table 5's joint stiffness changes: it peaks mid-

@@ -1,4 +1,4 @@
-//! Adaptation (seed 1 §2.3): the RLS stiffness estimator and the adaptive
+//! Adaptation (Nemec & Zlajpah 1994 §2.3): the RLS stiffness estimator and the adaptive
 //! gain `K_f = K_0 / K̂_se`.
 
 use forcectl::adapt::{AdaptiveGain, AdaptiveGainConfig, Forgetting, StiffnessEstimator, StiffnessEstimatorConfig};
@@ -66,7 +66,7 @@ fn estimator_new<const N: usize>(py: Python<'_>, a: &EstimatorArgs) -> PyResult<
     StiffnessEstimator::new(cfg).py_err(py)
 }
 
-/// RLS estimate of `K_se` from filtered derivatives (seed 1 §2.3, eq. 16).
+/// RLS estimate of `K_se` from filtered derivatives (Nemec & Zlajpah 1994 §2.3, eq. 16).
 #[pyclass(module = "forcectl._forcectl", name = "StiffnessEstimator")]
 #[derive(Clone)]
 pub(crate) struct PyStiffnessEstimator {
@@ -248,7 +248,7 @@ fn gain_new<const N: usize>(
     .py_err(py)
 }
 
-/// `K_f = clamp(K_0 / K̂_se, gain_min, gain_max)` (seed 1 eq. 17–18).
+/// `K_f = clamp(K_0 / K̂_se, gain_min, gain_max)` (Nemec & Zlajpah 1994 eq. 17–18).
 #[pyclass(module = "forcectl._forcectl", name = "AdaptiveGain")]
 #[derive(Clone)]
 pub(crate) struct PyAdaptiveGain {

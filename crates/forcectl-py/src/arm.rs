@@ -1,4 +1,4 @@
-//! Seed 2's elastic-joint arm (`forcectl_sim::plant::ElasticArm`, eq. 1–2)
+//! Pérez-Ubeda et al.'s elastic-joint arm (`forcectl_sim::plant::ElasticArm`, eq. 1–2)
 //! with six joints, built from a URDF and a parameter file (by default the
 //! UR3 of `models/`), optionally pressing its ball tool on a plane.
 
@@ -45,7 +45,7 @@ fn material(name: &str) -> PyResult<forcectl_sim::env::geometry::Material> {
     }
 }
 
-/// The six-joint elastic arm of seed 2 eq. 1–2, stepped at its fine step.
+/// The six-joint elastic arm of Pérez-Ubeda et al. 2020 eq. 1–2, stepped at its fine step.
 #[pyclass(module = "forcectl._forcectl", name = "ElasticArm")]
 pub(crate) struct PyElasticArm {
     arm: ElasticArm<6>,

@@ -1,6 +1,6 @@
 //! The composed main tick (`forcectl::controller::ForceController`): sensor
 //! conditioning, FSEL routing, a force law (optionally behind the adaptive
-//! gain of seed 1 §2.3), the hybrid combination of seed 1 eq. 1 and the
+//! gain of Nemec & Zlajpah 1994 §2.3), the hybrid combination of Nemec & Zlajpah 1994 eq. 1 and the
 //! guard, on 1 to 6 task axes with one sensor channel per axis.
 
 use forcectl::adapt::Adaptive;
@@ -217,7 +217,7 @@ fn tick_input<const N: usize>(py: Python<'_>, t: &TickArgs) -> PyResult<Controll
     })
 }
 
-/// The main-CPU force controller of seed 1 §2–3 and seed 2 Fig. 1.
+/// The main-CPU force controller of Nemec & Zlajpah 1994 §2–3 and Pérez-Ubeda et al. 2020 Fig. 1.
 #[pyclass(module = "forcectl._forcectl", name = "ForceController")]
 #[derive(Clone)]
 pub(crate) struct PyForceController {

@@ -90,7 +90,7 @@ impl PyLowPass {
     }
 }
 
-/// `s/(b s + 1)` (seed 1 eq. 16) by Tustin on 1 to 6 channels.
+/// `s/(b s + 1)` (Nemec & Zlajpah 1994 eq. 16) by Tustin on 1 to 6 channels.
 #[pyclass(module = "forcectl._forcectl", name = "StateVariableFilter")]
 #[derive(Clone)]
 pub(crate) struct PyStateVariableFilter {

@@ -1,5 +1,5 @@
-//! Force laws: the incremental PI of seed 1 eq. 9 and the outer laws of
-//! seed 2 Table 1.
+//! Force laws: the incremental PI of Nemec & Zlajpah 1994 eq. 9 and the outer laws of
+//! Pérez-Ubeda et al. 2020 Table 1.
 
 use forcectl::law::{IncrementalPi, IncrementalPiConfig, OuterGains, OuterInput, OuterLaw, OuterLawConfig};
 use forcectl::{OutputLimits, Saturation};
@@ -31,7 +31,7 @@ fn limits<const N: usize>(max: &Floats, max_rate: &Floats, period: f64) -> Outpu
 
 const PI: &str = "IncrementalPi";
 
-/// Seed 1 eq. 9, `q_d(k) = q_d(k-1) + K_f (e(k) - ξ e(k-1))`, on 1 to 6 axes.
+/// Nemec & Zlajpah 1994 eq. 9, `q_d(k) = q_d(k-1) + K_f (e(k) - ξ e(k-1))`, on 1 to 6 axes.
 #[pyclass(module = "forcectl._forcectl", name = "IncrementalPi")]
 #[derive(Clone)]
 pub(crate) struct PyIncrementalPi {
@@ -141,7 +141,7 @@ impl PyIncrementalPi {
 
 const OUTER: &str = "OuterLaw";
 
-/// The general outer force law of seed 2 Table 1, on 1 to 6 axes.
+/// The general outer force law of Pérez-Ubeda et al. 2020 Table 1, on 1 to 6 axes.
 #[pyclass(module = "forcectl._forcectl", name = "OuterLaw")]
 #[derive(Clone)]
 pub(crate) struct PyOuterLaw {

@@ -6,7 +6,7 @@ use pyo3::types::PyDict;
 
 use crate::errors::IntoPy;
 
-/// Reads a seed 1 joint parameter file (TOML, like `models/seed1_joint.toml`):
+/// Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, like `models/seed1_joint.toml`):
 /// every value of the file by its name, and under `"params"` the joint
 /// model's parameters for `JointPlant`/`SplitJoint`/`joint_loop_plant`.
 #[pyfunction]

@@ -21,7 +21,7 @@ fn command(name: Option<&str>) -> PyResult<Option<PhaseCommand>> {
     }
 }
 
-/// The phase machine of seed 2 §3, §5.3 (Fig. 5) and seed 1 Fig. 8.
+/// The phase machine of Pérez-Ubeda et al. 2020 §3, §5.3 (Fig. 5) and Nemec & Zlajpah 1994 Fig. 8.
 #[pyclass(module = "forcectl._forcectl", name = "PhaseMachine")]
 #[derive(Clone)]
 pub(crate) struct PyPhaseMachine {

@@ -1,4 +1,4 @@
-//! Seed 2's experiments on the simulated UR3 (`forcectl_sim::scenario::seed2`):
+//! Pérez-Ubeda et al.'s experiments on the simulated UR3 (`forcectl_sim::scenario::seed2`):
 //! the inner loops (§6.1), the outer laws (§6.2) and polishing (§6.3), each
 //! run in Rust with the GIL released (the runs of one experiment in
 //! parallel), returned as dicts of NumPy columns and metrics.
@@ -111,7 +111,7 @@ fn load(py: Python<'_>) -> PyResult<Ur3> {
     py.detach(Ur3::load).py_err(py)
 }
 
-/// Seed 2 §6.1 (Fig. 6–8): the absolute, incremental and velocity inner loops
+/// Pérez-Ubeda et al. 2020 §6.1 (Fig. 6–8): the absolute, incremental and velocity inner loops
 /// on the polymer and the aluminium plate.
 #[pyfunction]
 #[pyo3(signature = (*, protocol = "quick", stroke = None, plate_height = 0.0, kp_position = None, kp_velocity = None, force_ref = None, segments = None))]
@@ -167,7 +167,7 @@ pub(crate) fn seed2_inner<'py>(
     Ok(out)
 }
 
-/// Seed 2 §6.2 (Fig. 9–10, Tables 6–7): P, PV, PD, PI, PIV and P+FF with
+/// Pérez-Ubeda et al. 2020 §6.2 (Fig. 9–10, Tables 6–7): P, PV, PD, PI, PIV and P+FF with
 /// Table 6's gains on the velocity loop, then PD with `K_df` as printed.
 #[pyfunction]
 #[pyo3(signature = (*, protocol = "quick", stroke = None, material = "polymer", force_ref = None))]
@@ -210,7 +210,7 @@ pub(crate) fn seed2_outer<'py>(
     Ok(out)
 }
 
-/// Seed 2 §6.3 (Fig. 11–12, Table 8): polishing under PIV at each of `forces`
+/// Pérez-Ubeda et al. 2020 §6.3 (Fig. 11–12, Table 8): polishing under PIV at each of `forces`
 /// and the position-only program.
 #[pyfunction]
 #[pyo3(signature = (*, protocol = "quick", stroke = None, forces = None, uncontrolled_force = None, height = None, slope = None))]

@@ -125,7 +125,7 @@ impl PyTfPlant {
     }
 }
 
-/// Seed 1's joint parameters with the overrides of `params` (a dict of field
+/// Nemec & Zlajpah's joint parameters with the overrides of `params` (a dict of field
 /// names to numbers).
 fn joint_params(params: Option<&Bound<'_, PyDict>>) -> PyResult<JointParams> {
     let mut p = JointParams::seed1();
@@ -177,13 +177,13 @@ fn params_dict<'py>(py: Python<'py>, p: &JointParams) -> PyResult<Bound<'py, PyD
     Ok(d)
 }
 
-/// The parameters of seed 1's joint model (the parameter table of §2.1).
+/// The parameters of Nemec & Zlajpah's joint model (the parameter table of §2.1).
 #[pyfunction]
 pub(crate) fn seed1_joint_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     params_dict(py, &JointParams::seed1())
 }
 
-/// Seed 1's continuous single joint (eq. 5–8) integrated at a fine step.
+/// Nemec & Zlajpah's continuous single joint (eq. 5–8) integrated at a fine step.
 #[pyclass(module = "forcectl._forcectl", name = "JointPlant")]
 #[derive(Clone)]
 pub(crate) struct PyJointPlant {
@@ -253,7 +253,7 @@ impl PyJointPlant {
     }
 }
 
-/// The joint model under seed 1's split timing, as the plant of a step
+/// The joint model under Nemec & Zlajpah's split timing, as the plant of a step
 /// scenario.
 #[pyclass(module = "forcectl._forcectl", name = "SplitJoint")]
 #[derive(Clone)]
@@ -312,7 +312,7 @@ impl PySplitJoint {
 }
 
 /// The plant argument of the scenarios: a `TfPlant`, a `SplitJoint` or
-/// `None` (seed 1's printed `G(z)`).
+/// `None` (Nemec & Zlajpah's printed `G(z)`).
 pub(crate) fn step_plant(plant: Option<&Bound<'_, PyAny>>) -> PyResult<StepPlant> {
     match plant {
         None => Ok(StepPlant::Tf(TfPlant::seed1())),
@@ -363,7 +363,7 @@ fn metrics_dict<'py>(py: Python<'py>, r: &StepResult) -> PyResult<Bound<'py, PyD
     Ok(d)
 }
 
-/// The force step of seed 1 eq. 9: trace columns and metrics.
+/// The force step of Nemec & Zlajpah 1994 eq. 9: trace columns and metrics.
 #[pyfunction]
 #[pyo3(signature = (plant = None, *, gain = 0.06, stiffness = 350.0, xi = 0.997, force_ref = 70.0, max_command = 100.0, max_rate = 1e4, duration = 3.0, band = 0.02))]
 #[allow(clippy::too_many_arguments)]
@@ -430,7 +430,7 @@ pub(crate) fn contact_losses_of(flags: &Bound<'_, PyAny>) -> PyResult<usize> {
     Ok(contact_losses(f))
 }
 
-/// The force loop of seed 1 eq. 9 around a discrete plant, for root-locus design.
+/// The force loop of Nemec & Zlajpah 1994 eq. 9 around a discrete plant, for root-locus design.
 #[pyclass(module = "forcectl._forcectl", name = "ForceLoop")]
 #[derive(Clone)]
 pub(crate) struct PyForceLoop {

@@ -1,4 +1,4 @@
-//! Seed 1's stiffness experiments (§2.3, Fig. 5–6): the fixed and the
+//! Nemec & Zlajpah's stiffness experiments (§2.3, Fig. 5–6): the fixed and the
 //! adaptive gain run through `forcectl_sim::scenario::stiffness`'s protocol.
 
 use forcectl_sim::scenario::stiffness::{self, Experiment};
@@ -40,7 +40,7 @@ fn run_dict<'py>(py: Python<'py>, r: &AdaptiveResult, test_step: bool) -> PyResu
     Ok(d)
 }
 
-/// Seed 1 Fig. 5–6: the protocol of `forcectl_sim::scenario::stiffness` with
+/// Nemec & Zlajpah 1994 Fig. 5–6: the protocol of `forcectl_sim::scenario::stiffness` with
 /// the stiffness multiplied by `factor` at 2 s, run with the fixed and with
 /// the adaptive gain (and, if `nominal`, with the fixed gain and no change);
 /// `xi` defaults to the protocol's PI zero.

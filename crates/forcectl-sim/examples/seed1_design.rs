@@ -1,4 +1,4 @@
-//! Seed 1's root-locus design numbers (§2.1, Fig. 2): the critical gain and
+//! Nemec & Zlajpah's root-locus design numbers (§2.1, Fig. 2): the critical gain and
 //! the gain for a dominant damping ratio ζ = 0.5, for the printed reduced
 //! `G(z)` and for the joint model of eq. 5–8 discretised with the anti-alias
 //! filter and the 20 ms loop delay.

@@ -1,6 +1,6 @@
-//! Discrete root-locus design of the force loop (seed 1 §2.1, Fig. 2).
+//! Discrete root-locus design of the force loop (Nemec & Zlajpah 1994 §2.1, Fig. 2).
 //!
-//! The loop is the one of seed 1 eq. 2 and 9 closed around a single joint:
+//! The loop is the one of Nemec & Zlajpah 1994 eq. 2 and 9 closed around a single joint:
 //!
 //! ```text
 //!            e        ┌──────────────────┐ q_d  ┌──────┐ q_f  ┌──────┐ F
@@ -26,9 +26,9 @@
 //! Everything here is `std` and `f64`, for the simulator, the command line
 //! and the Python module alike.
 //!
-//! # Seed 1's printed numbers
+//! # The printed numbers of Nemec & Zlajpah 1994
 //!
-//! Seed 1 (§2.1, Fig. 2) designs `K_f` on its printed reduced `G(z)` with
+//! Nemec & Zlajpah 1994 (§2.1, Fig. 2) designs `K_f` on its printed reduced `G(z)` with
 //! `K_se` = 350 N/rad and ξ = 0.997: unstable above 0.132 rad/N, ζ = 0.5 at
 //! 0.06 rad/N (ratio 2.2). Computed here (`cargo run -p forcectl-sim
 //! --example seed1_design` prints the table; the tests check every number
@@ -388,7 +388,7 @@ pub struct GainSearch {
 
 impl Default for GainSearch {
     /// `[1e-10, 1e3]` with 3000 points (≈ 1.0 % apart), to a relative width
-    /// of `1e-10`. The low end is far below any useful gain: with seed 1's
+    /// of `1e-10`. The low end is far below any useful gain: with Nemec & Zlajpah's
     /// velocity feed-forward the joint model's loop is already unstable at
     /// `K_f ≈ 6e-6` rad/N.
     fn default() -> Self {
@@ -445,7 +445,7 @@ pub struct LocusPoint {
 }
 
 /// The force loop `K_f · PI(z) · G(z) · K_se` with unity negative feedback
-/// (seed 1 eq. 9 around the plant `G`), for root-locus design.
+/// (Nemec & Zlajpah 1994 eq. 9 around the plant `G`), for root-locus design.
 ///
 /// ```
 /// use forcectl_sim::design::{DiscreteTf, ForceLoop, GainSearch};
@@ -469,7 +469,7 @@ pub struct ForceLoop {
 impl ForceLoop {
     /// The loop around `plant` (from commanded joint position offset to the
     /// filtered joint position, rad/rad) with stiffness `k_se` (N/rad, > 0)
-    /// and PI zero `xi` (finite; seed 1: 0.997).
+    /// and PI zero `xi` (finite; Nemec & Zlajpah 1994: 0.997).
     pub fn new(plant: DiscreteTf, k_se: f64, xi: f64) -> Result<Self, ConfigError> {
         const C: forcectl::validate::Check = forcectl::validate::Check::new("ForceLoop");
         C.positive("k_se", k_se)?;
@@ -663,12 +663,12 @@ pub const MAX_LOOP_DELAY_SAMPLES: u64 = 50;
 /// force input.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ForcePath {
-    /// Pole `a` of the analog anti-alias filter `a/(s+a)`, rad/s (> 0; seed 1: 50).
+    /// Pole `a` of the analog anti-alias filter `a/(s+a)`, rad/s (> 0; Nemec & Zlajpah 1994: 50).
     pub antialias_pole: f64,
-    /// Force-loop sampling period `T_s`, ns (> 0; seed 1: 10 ms).
+    /// Force-loop sampling period `T_s`, ns (> 0; Nemec & Zlajpah 1994: 10 ms).
     pub period_ns: u64,
     /// Loop delay, ns: a multiple of `period_ns`, at most
-    /// [`MAX_LOOP_DELAY_SAMPLES`] periods (seed 1 §3: 20 ms, `z⁻²`).
+    /// [`MAX_LOOP_DELAY_SAMPLES`] periods (Nemec & Zlajpah 1994 §3: 20 ms, `z⁻²`).
     pub delay_ns: u64,
     /// Stiffness of the contact that pushes back on the joint, N/rad (≥ 0):
     /// in contact the joint force is `f = −K_se (q − q_c)`, which closes
@@ -678,7 +678,7 @@ pub struct ForcePath {
 }
 
 impl ForcePath {
-    /// Seed 1: a = 50 rad/s, `T_s` = 10 ms, 20 ms delay, `K_se` = 350 N/rad.
+    /// Nemec & Zlajpah 1994: a = 50 rad/s, `T_s` = 10 ms, 20 ms delay, `K_se` = 350 N/rad.
     pub const fn seed1() -> Self {
         Self { antialias_pole: 50.0, period_ns: 10_000_000, delay_ns: 20_000_000, contact_stiffness: 350.0 }
     }

@@ -3,29 +3,29 @@
 //! The simulator that the force controller is checked against before it
 //! touches a robot. `std`, `f64`.
 //!
-//! - [`plant`]: [`TfPlant`](plant::TfPlant) (any discrete `G(z)`, seed 1's
-//!   reduced one by default) and [`JointPlant`](plant::JointPlant) (seed 1's
+//! - [`plant`]: [`TfPlant`](plant::TfPlant) (any discrete `G(z)`, Nemec & Zlajpah's
+//!   reduced one by default) and [`JointPlant`](plant::JointPlant) (Nemec & Zlajpah's
 //!   continuous joint, Fig. 1 and eq. 5–8, at a fine step);
-//! - [`plant::ElasticArm`]: seed 2's elastic-joint arm (eq. 1–2) at a fine
+//! - [`plant::ElasticArm`]: Pérez-Ubeda et al.'s elastic-joint arm (eq. 1–2) at a fine
 //!   step, link and motor encoders;
 //! - [`robot`]: the robot's own motion loop (absolute, incremental,
-//!   velocity; Jacobian inverse or transpose; seed 2 §4) and the work cell
+//!   velocity; Jacobian inverse or transpose; Pérez-Ubeda et al. 2020 §4) and the work cell
 //!   that runs it against the workpiece;
-//! - [`env`](mod@env): the unilateral contact spring (seed 1 eq. 4), the analog
+//! - [`env`](mod@env): the unilateral contact spring (Nemec & Zlajpah 1994 eq. 4), the analog
 //!   anti-alias filter, and the 3-D tool/workpiece contact
 //!   ([`env::geometry`]: parry geometry, materials, pad, friction);
 //! - [`sensor`]: the six-axis force sensor (sampling, noise, resolution,
 //!   bias, tool weight, cross-coupling, range);
 //! - [`scheduler`]: the fine plant step, the 1.6 ms axis CPU and the 10 ms
-//!   main CPU (seed 1 §3) on integer nanoseconds;
-//! - [`design`]: discrete root-locus design of the force loop (seed 1 §2.1,
+//!   main CPU (Nemec & Zlajpah 1994 §3) on integer nanoseconds;
+//! - [`design`]: discrete root-locus design of the force loop (Nemec & Zlajpah 1994 §2.1,
 //!   Fig. 2): characteristic polynomial, poles, critical gain, gain for a
 //!   damping ratio, ZOH discretisation of the joint model;
 //! - [`trace`] and [`metrics`]: recorded signals and step-response metrics;
 //! - [`scenario`]: experiments that run the core's laws and timing against
-//!   the plants and return a trace and metrics (the force step of seed 1 eq. 9).
+//!   the plants and return a trace and metrics (the force step of Nemec & Zlajpah 1994 eq. 9).
 //!
-//! Units: positions in rad (joint), forces in N (seed 1's joint forces,
+//! Units: positions in rad (joint), forces in N (Nemec & Zlajpah's joint forces,
 //! with `K_se` in N/rad), times in s, or in integer ns where they are
 //! configuration of the timing.
 

@@ -19,7 +19,7 @@
 //!   out of contact; before the first contact there is nothing to lose, so
 //!   the approach does not count.
 //!
-//! # Force tracking (seed 2 Tables 6 and 8)
+//! # Force tracking (Pérez-Ubeda et al. 2020 Tables 6 and 8)
 //!
 //! For the samples `f_1 … f_n` of a force held at the reference `F_d`
 //! (one per robot period, 125 Hz on the UR3) over a window (the scenarios
@@ -27,7 +27,7 @@
 //! to the one at which it stops; see [`force_metrics`]):
 //!
 //! - **mean** `f̄ = Σ f_k / n`; **standard deviation** with `n − 1`
-//!   (Matlab's `std`, which seed 2 used), 0 for one sample;
+//!   (Matlab's `std`, which Pérez-Ubeda et al. 2020 used), 0 for one sample;
 //! - **error** `100 |f̄ − F_d| / F_d` %;
 //! - **max**, **min**: the extreme samples;
 //! - **picks** ("N° Picks <4 N / >6 N" at `F_d` = 5 N, "<9 N / >11 N" at
@@ -42,7 +42,7 @@
 //! - **excursions**: runs of consecutive samples beyond a band edge (an
 //!   excursion of 20 samples is 20 picks and one excursion).
 //!
-//! # Impact (seed 2 §3, §6.2.1)
+//! # Impact (Pérez-Ubeda et al. 2020 §3, §6.2.1)
 //!
 //! From the first contact `t_c` to the end of the impact window `t_e` (the
 //! scenarios: the start of the lateral motion), see [`impact_metrics`]:
@@ -51,7 +51,7 @@
 //! time** (from `t_c` to the first sample from which every sample of the
 //! window lies within `F_d ± band`).
 //!
-//! # Prioritization matrix (seed 2 Table 7)
+//! # Prioritization matrix (Pérez-Ubeda et al. 2020 Table 7)
 //!
 //! [`Criterion`] lists the seven criteria, [`TABLE7_WEIGHTS`] the weights
 //! that reproduce the printed matrix, [`weighted_total`] the total and
@@ -161,13 +161,13 @@ pub fn contact_losses(flags: impl IntoIterator<Item = bool>) -> usize {
     losses
 }
 
-/// Force-tracking metrics of seed 2 Tables 6 and 8 (see the [module
+/// Force-tracking metrics of Pérez-Ubeda et al. 2020 Tables 6 and 8 (see the [module
 /// docs](self) for the definitions).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ForceMetrics {
     /// The reference `F_d`, N.
     pub force_ref: f64,
-    /// The half-width `b` of the pick band, N (seed 2: 1 N).
+    /// The half-width `b` of the pick band, N (Pérez-Ubeda et al. 2020: 1 N).
     pub band: f64,
     /// Samples in the window.
     pub samples: usize,
@@ -323,7 +323,7 @@ pub fn impact_metrics(
     })
 }
 
-/// The seven criteria of seed 2's prioritization matrix (Table 7), in the
+/// The seven criteria of Pérez-Ubeda et al.'s prioritization matrix (Table 7), in the
 /// table's order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Criterion {
@@ -412,7 +412,7 @@ pub fn weighted_total(points: &[u8; 7], weights: &[f64; 7]) -> f64 {
 ///
 /// The mean bands reproduce the paper's own Mean points for all six laws
 /// of Table 6; at 125 Hz, 1, 10, 60 and 300 picks per minute are 0.013,
-/// 0.13, 0.8 and 4 % of the samples. Seed 2 does not state its rule, and no
+/// 0.13, 0.8 and 4 % of the samples. Pérez-Ubeda et al. 2020 does not state its rule, and no
 /// monotone rule reproduces its points (see `REPRODUCTION.md`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ScoringRule {
@@ -435,7 +435,7 @@ pub enum GainKnowledge {
     /// Nothing of the inner loop (P, PV, PD, PI, PIV).
     None,
     /// The inner loop's active stiffness or damping (a zero-error
-    /// feed-forward, seed 2 eq. 53–54, 63–64).
+    /// feed-forward, Pérez-Ubeda et al. 2020 eq. 53–54, 63–64).
     InnerLoop,
     /// The inner loop and the environment's stiffness and position (the
     /// absolute position loop's feed-forward, eq. 45–46).

@@ -1,4 +1,4 @@
-//! Multi-rate scheduler of the split robot controller (seed 1 §3) on
+//! Multi-rate scheduler of the split robot controller (Nemec & Zlajpah 1994 §3) on
 //! integer time.
 //!
 //! Three clocks run on one time axis counted in integer nanoseconds from 0:
@@ -38,14 +38,14 @@ const CHECK: Check = Check::new("Scheduler");
 pub struct SchedulerConfig {
     /// Fine plant step `h` (> 0); must divide both CPU periods.
     pub plant_step_ns: u64,
-    /// Axis-CPU period (seed 1: 1.6 ms).
+    /// Axis-CPU period (Nemec & Zlajpah 1994: 1.6 ms).
     pub axis_period_ns: u64,
-    /// Main-CPU period (seed 1: `T_s` = 10 ms).
+    /// Main-CPU period (Nemec & Zlajpah 1994: `T_s` = 10 ms).
     pub main_period_ns: u64,
 }
 
 impl SchedulerConfig {
-    /// Seed 1's controller: plant at 100 µs, axis CPU at 1.6 ms, main CPU at 10 ms.
+    /// Nemec & Zlajpah's controller: plant at 100 µs, axis CPU at 1.6 ms, main CPU at 10 ms.
     pub const fn seed1() -> Self {
         Self { plant_step_ns: 100_000, axis_period_ns: 1_600_000, main_period_ns: 10_000_000 }
     }

@@ -1,5 +1,5 @@
-//! The six-axis force/torque sensor between flange and tool (seed 2 §5.1:
-//! OnRobot HEX-EB165, 500 Hz, 200 N and 10 N m range; seed 1 §4 blames the
+//! The six-axis force/torque sensor between flange and tool (Pérez-Ubeda et al. 2020 §5.1:
+//! OnRobot HEX-EB165, 500 Hz, 200 N and 10 N m range; Nemec & Zlajpah 1994 §4 blames the
 //! chattering of its deburring forces on "poor resolution, cross-coupling
 //! and noise of the sensor").
 //!
@@ -55,7 +55,7 @@ const CHECK: Check = Check::new("ForceSensor");
 /// Standard gravity, m/s².
 pub const GRAVITY: f64 = 9.80665;
 
-/// The HEX-EB165's sampling period: 500 Hz (seed 2 §5.1), ns.
+/// The HEX-EB165's sampling period: 500 Hz (Pérez-Ubeda et al. 2020 §5.1), ns.
 pub const HEX_EB165_PERIOD_NS: u64 = 2_000_000;
 
 /// Configuration of a [`ForceSensor`]. Channels are `[F_x, F_y, F_z, T_x,
@@ -99,7 +99,7 @@ impl ForceSensorConfig {
         }
     }
 
-    /// A HEX-EB165-like sensor: 500 Hz, range 200 N and 10 N m (seed 2 §5.1).
+    /// A HEX-EB165-like sensor: 500 Hz, range 200 N and 10 N m (Pérez-Ubeda et al. 2020 §5.1).
     /// ASSUMED (no datasheet values in the papers): noise 0.1 N and
     /// 5 mN m (1 σ), resolution 0.05 N and 2 mN m, no bias, no coupling, no
     /// tool. Change the fields for a particular unit and tool.

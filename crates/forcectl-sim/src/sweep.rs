@@ -66,7 +66,7 @@ use crate::scenario::{StepPlant, StepScenario, run_step};
 /// Runs advanced together in one batch. 16 `f64` lanes are four 256-bit or
 /// two 512-bit vector registers per signal: enough independent work to hide
 /// the latency of the per-tick dependency chain (measured against 4 and 8
-/// lanes on the seed 1 plant; 4 is latency-bound, 16 beats 8 by some 15 %).
+/// lanes on the Nemec & Zlajpah 1994 plant; 4 is latency-bound, 16 beats 8 by some 15 %).
 pub const LANES: usize = 16;
 
 /// Largest plant order (number of states) a batched sweep accepts; the

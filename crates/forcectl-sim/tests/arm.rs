@@ -1,5 +1,5 @@
 //! The elastic-joint arm: conservation and decay, static deflection against
-//! eq. 12, link vs motor encoders; seed 1's joint stiffness matrix on the
+//! eq. 12, link vs motor encoders; Nemec & Zlajpah's joint stiffness matrix on the
 //! RIKO-like arm.
 
 use forcectl_model::pose_error;
@@ -89,13 +89,13 @@ fn refuses_bad_parameters() {
     assert_eq!(ElasticArm::new(cfg).unwrap_err().field, "step_ns");
 }
 
-/// Seed 1 §2.2, eq. 13: on the RIKO-like arm the sensor/environment
+/// Nemec & Zlajpah 1994 §2.2, eq. 13: on the RIKO-like arm the sensor/environment
 /// stiffness K_sc (1e5 N/m along the tool's z, the contact normal) appears
 /// in joint space as `K_sq = Jᵀ K_sc J`. A point contact along one normal
 /// makes it rank one, so it couples every pair of joints that move the tool
 /// along the normal fully (`|K_ij| = √(K_ii K_jj)`). Through the high gears
 /// the coupling reaches the motors divided by `n²`: relative to each
-/// joint's own gear stiffness it is small, which is seed 1's argument that
+/// joint's own gear stiffness it is small, which is Nemec & Zlajpah's argument that
 /// the single-joint design carries over.
 #[test]
 fn riko_joint_stiffness_matrix_cross_coupling() {

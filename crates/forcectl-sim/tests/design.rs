@@ -268,7 +268,7 @@ fn search_errors_name_the_field() {
 }
 
 // ---------------------------------------------------------------------------
-// Seed 1, printed G(z).
+// Nemec & Zlajpah 1994, printed G(z).
 
 #[test]
 fn seed1_printed_g_critical_gain_agrees_with_jury_and_the_z_minus_one_closed_form() {

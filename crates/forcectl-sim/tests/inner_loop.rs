@@ -1,5 +1,5 @@
 //! The robot's motion loops on the elastic UR3: stability in free space,
-//! what each command does, the encoder's effect on the stiffness (seed 2
+//! what each command does, the encoder's effect on the stiffness (Pérez-Ubeda et al. 2020
 //! eq. 20 vs 24), configuration errors.
 
 use forcectl_model::pose_error;
@@ -105,7 +105,7 @@ fn velocity_and_increment_in_free_space() {
     }
 }
 
-/// Seed 2 §4.1: pressing 2 mm into the plane with the absolute loop by
+/// Pérez-Ubeda et al. 2020 §4.1: pressing 2 mm into the plane with the absolute loop by
 /// Jacobian inverse, link encoders give the active stiffness alone
 /// (eq. 24: `J⁻ᵀ K_pq J⁻¹`), motor encoders the active and passive
 /// stiffness in series (eq. 20: `J⁻ᵀ (K_pq⁻¹ + K⁻¹)⁻¹ J⁻¹`): the

@@ -138,7 +138,7 @@ fn impact_metrics_by_hand() {
     assert!(impact_metrics(&t, &f, 5.0, 0.95, 1.0, 0.5).is_none());
 }
 
-/// Table 7 of seed 2 from its own points: with our weights every printed
+/// Table 7 of Pérez-Ubeda et al. 2020 from its own points: with our weights every printed
 /// total is reproduced within 0.005, and by rounding to two decimals.
 #[test]
 fn table7_totals_from_the_papers_points() {

@@ -9,7 +9,7 @@ use forcectl_sim::plant::{JointParams, JointPlant, JointPlantConfig, PositionLoo
 
 const STEP_NS: u64 = 100_000;
 
-/// Eq. 8 of seed 1, written out with the table's symbols read as in the
+/// Eq. 8 of Nemec & Zlajpah 1994, written out with the table's symbols read as in the
 /// crate docs (K_i torque constant, first K_v feed-forward in eq. 6, the
 /// others velocity P).
 fn w(p: &JointParams, s: C64) -> C64 {
@@ -142,7 +142,7 @@ fn axis_cpu_position_loop_stays_stable_and_close_to_the_analog_one() {
     // both end at the target (checked inside).
     let p = JointParams::seed1();
     let e = sampled_vs_analog(p);
-    assert!(e < 0.05, "seed 1 parameters: relative difference {e}");
+    assert!(e < 0.05, "Nemec & Zlajpah 1994 parameters: relative difference {e}");
     let e = sampled_vs_analog(JointParams { k_ff: p.ideal_feedforward(), ..p });
     assert!(e < 0.05, "ideal feed-forward: relative difference {e}");
 }
@@ -204,8 +204,8 @@ fn simulation_sampled_at_ts_matches_the_design_model() {
     // at 100 µs) and shrinks with the step.
     let coarse = sim_vs_design(JointParams::seed1(), STEP_NS);
     let fine = sim_vs_design(JointParams::seed1(), 20_000);
-    assert!(coarse < 0.02, "seed 1, 100 µs: {coarse}");
-    assert!(fine < coarse / 3.0, "seed 1, 20 µs: {fine} (100 µs: {coarse})");
+    assert!(coarse < 0.02, "Nemec & Zlajpah 1994, 100 µs: {coarse}");
+    assert!(fine < coarse / 3.0, "Nemec & Zlajpah 1994, 20 µs: {fine} (100 µs: {coarse})");
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! `TfPlant`: realisation against an independent difference equation, the
-//! seed 1 default, validation.
+//! Nemec & Zlajpah 1994 default, validation.
 
 use forcectl::Rule;
 use forcectl_sim::plant::{SEED1_G_DEN, SEED1_G_NUM, TfPlant};

@@ -61,7 +61,7 @@ fn seed1_design_point_matches_the_closed_loop_difference_equation() {
     // ±2 %: e(k) ≈ e(0⁺) p^k with e(0⁺) ≈ F_d/(1 + K_f K_se G(1)) ≈ 35 N.
     assert!(ts > 15.0 && ts < 30.0, "settling {ts} s");
     eprintln!(
-        "seed 1 design point: slowest pole {p:.5} (tau {:.2} s), settling {ts:.2} s, {:?}",
+        "Nemec & Zlajpah 1994 design point: slowest pole {p:.5} (tau {:.2} s), settling {ts:.2} s, {:?}",
         -0.01 / p.ln(),
         r.metrics
     );

@@ -1,5 +1,5 @@
 //! The contact task runner on the simulated UR3: the phase sequence of
-//! seed 2 §5.3, the PI velocity interface (eq. 25) against the P velocity
+//! Pérez-Ubeda et al. 2020 §5.3, the PI velocity interface (eq. 25) against the P velocity
 //! loop (eq. 55–56), contact loss and re-approach, the emergency stop,
 //! configuration errors.
 
@@ -153,7 +153,7 @@ fn speedl_is_a_pi_velocity_loop() {
     assert_eq!(e.field, "mapping");
 }
 
-/// The whole task of seed 2 §5.3 with the PI velocity interface on a
+/// The whole task of Pérez-Ubeda et al. 2020 §5.3 with the PI velocity interface on a
 /// frictionless plane: approach, contact above 1 N, impact at half the
 /// proportional gain, tracking once 5 N is reached, the stroke, depart,
 /// done. With eq. 25's integral the P law holds 5 N with no steady-state

@@ -1,7 +1,7 @@
 //! Limits every task has: speed on force axes, deviation on position axes, a force stop.
 //!
-//! Seed 1's RRL programs set a maximal speed before any compliant motion
-//! (`MAXSP`, `SPEED`, Fig. 8); seed 2 (§6.1.1) reports hard impacts that
+//! Nemec & Zlajpah's RRL programs set a maximal speed before any compliant motion
+//! (`MAXSP`, `SPEED`, Fig. 8); Pérez-Ubeda et al. 2020 (§6.1.1) reports hard impacts that
 //! tripped the robot's emergency stop. [`Guard`] is the last block before the
 //! command leaves the force controller and enforces three limits, per task
 //! axis in the tool frame:
@@ -93,7 +93,7 @@ pub struct Guarded<T, const N: usize> {
     pub fault: Option<GuardFault>,
 }
 
-/// The task limits, applied to the hybrid command `y_d` of seed 1 eq. 1.
+/// The task limits, applied to the hybrid command `y_d` of Nemec & Zlajpah 1994 eq. 1.
 ///
 /// Per step, with `u` the previous guarded command:
 ///
@@ -180,7 +180,7 @@ impl<T: Scalar, const N: usize> Guard<T, N> {
         })
     }
 
-    /// Guards one command. `command` is `y_d` (seed 1 eq. 1), `path` the
+    /// Guards one command. `command` is `y_d` (Nemec & Zlajpah 1994 eq. 1), `path` the
     /// planned displacement `x_p`, `measured` the measured displacement (all
     /// tool frame, same origin), `force` the per-axis force to limit (e.g.
     /// [`Selection::forces`] of the conditioned sensor, or the full wrench

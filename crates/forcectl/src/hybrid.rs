@@ -1,15 +1,15 @@
-//! The hybrid position/force combination of seed 1 eq. 1 and the selection matrix.
+//! The hybrid position/force combination of Nemec & Zlajpah 1994 eq. 1 and the selection matrix.
 //!
-//! Seed 1 (§2) controls force along the directions the environment
+//! Nemec & Zlajpah 1994 (§2) controls force along the directions the environment
 //! constrains and position along the free ones, all in the tool frame. The
 //! force law's output `x_f` (eq. 2, `x_f = K_f (F_d - F)`) and the planned
 //! displacement `x_p` are merged by the compliance selection matrix `S`:
 //!
 //! ```text
-//! y_d = S x_f + (I - S) x_p          (seed 1 eq. 1)
+//! y_d = S x_f + (I - S) x_p          (Nemec & Zlajpah 1994 eq. 1)
 //! ```
 //!
-//! `S` is the diagonal 0/1 matrix of the RRL command FSEL (seed 1 §3), which
+//! `S` is the diagonal 0/1 matrix of the RRL command FSEL (Nemec & Zlajpah 1994 §3), which
 //! also says on which sensor channel each force-controlled axis reads its
 //! force: that is [`Selection`].
 
@@ -21,7 +21,7 @@ use crate::validate::Check;
 
 const CHECK: Check = Check::new("Selection");
 
-/// The compliance selection of seed 1 §3 (`FSEL s1 .. sN`) for `N` task axes
+/// The compliance selection of Nemec & Zlajpah 1994 §3 (`FSEL s1 .. sN`) for `N` task axes
 /// in the tool frame (for `N = 6`: x, y, z, roll, pitch, yaw) and a sensor of
 /// `M` channels.
 ///
@@ -36,7 +36,7 @@ const CHECK: Check = Check::new("Selection");
 /// fewer than 255 channels (an `i8` entry names at most 128; a larger `M`
 /// does not compile).
 ///
-/// Seed 1's deburring program (Fig. 8) uses `FSEL 0 1 0 0 2 3` with a
+/// Nemec & Zlajpah's deburring program (Fig. 8) uses `FSEL 0 1 0 0 2 3` with a
 /// three-channel wrist sensor: force along y from channel 1, the torques
 /// about pitch and yaw from channels 2 and 3, position along x, z and roll:
 ///
@@ -146,13 +146,13 @@ impl<const N: usize, const M: usize> Selection<N, M> {
         })
     }
 
-    /// The compliance selection matrix `S` of seed 1 eq. 1: diagonal, 1 on
+    /// The compliance selection matrix `S` of Nemec & Zlajpah 1994 eq. 1: diagonal, 1 on
     /// force axes, 0 on position axes.
     pub fn matrix<T: Scalar>(&self) -> SMatrix<T, N, N> {
         SMatrix::from_fn(|i, j| if i == j && self.is_force(i) { T::one() } else { T::zero() })
     }
 
-    /// Seed 1 eq. 1, `y_d = S x_f + (I - S) x_p`: `x_f` (force-law output) on
+    /// Nemec & Zlajpah 1994 eq. 1, `y_d = S x_f + (I - S) x_p`: `x_f` (force-law output) on
     /// force axes, `x_p` (planned displacement) on position axes, in the tool
     /// frame. Computed by selection, not by multiplication, so a non-finite
     /// entry on an unselected axis does not leak into `y_d`.

@@ -1,16 +1,16 @@
 //! The phases of a contact task: approach, impact, force tracking, contact
 //! loss, depart.
 //!
-//! A force-controlled task does not start in contact. Seed 2 (Pérez-Ubeda et
-//! al. 2020, §5.3 and Fig. 5) plans every experiment the same way: a free
+//! A force-controlled task does not start in contact. Pérez-Ubeda et al. 2020
+//! (§5.3 and Fig. 5) plans every experiment the same way: a free
 //! movement towards the workpiece at constant speed; force control from the
 //! moment the measured force surpasses 1 N; an *impact* phase with a
 //! proportional gain of lower value until the reference force is reached;
-//! then the lateral motion along the surface while the force is kept. Seed 2
+//! then the lateral motion along the surface while the force is kept. Pérez-Ubeda et al. 2020
 //! §3 explains the reduced gain: the change from free to constrained motion
-//! is the most critical part of the task, and Zotovic & Valera (seed 2
+//! is the most critical part of the task, and Zotovic & Valera (Pérez-Ubeda et al. 2020
 //! ref. 32) attenuate the impact by switching off the proportional and
-//! feed-forward terms, so that the energy of the impact is dissipated. Seed 1
+//! feed-forward terms, so that the energy of the impact is dissipated. Nemec & Zlajpah 1994
 //! (Nemec & Zlajpah 1994, §3–4, Fig. 8) writes the same task as an RRL
 //! program: `MAXSP`/`SPEED` bound the speeds, `APPRO TO p FOR d` brings the
 //! tool to a point above the surface, `FTRACK c1 .. c6 UNTIL ...` tracks
@@ -21,7 +21,7 @@
 //! force law: its [`PhaseOutput`] tells the caller (the composed controller)
 //! whether the law is in charge and at which gain scale, which velocity to
 //! command along the normal when it is not, and whether the path along the
-//! free axes may advance. The mapping to seed 1's program: `APPRO TO p FOR d`
+//! free axes may advance. The mapping to Nemec & Zlajpah's program: `APPRO TO p FOR d`
 //! is an ordinary position move done in [`Phase::Idle`]; `FTRACK ... UNTIL`
 //! is [`PhaseCommand::Approach`] followed by [`Phase::Approach`] →
 //! [`Phase::Impact`] → [`Phase::Tracking`] until the task's stop condition;
@@ -32,7 +32,7 @@
 //!
 //! Along the normal, positive is *into* the surface: the pressing direction,
 //! the direction in which the measured force grows, the same direction as
-//! the force laws' output `u` (see [`crate::law`]). Seed 2's "free movement
+//! the force laws' output `u` (see [`crate::law`]). Pérez-Ubeda et al.'s "free movement
 //! in the minus Z direction" is a positive normal velocity in this
 //! convention. Forces in N (positive = pressing), speeds in m/s (rad/s for a
 //! rotational normal), distances in m (rad), the period in s, counts in
@@ -40,7 +40,7 @@
 //!
 //! One machine handles one contact normal, so it is generic over the scalar
 //! only, not over an axis count: a task with several force-controlled
-//! directions (seed 1's `FSEL 0 1 0 0 2 3`) has one contact normal (the
+//! directions (Nemec & Zlajpah's `FSEL 0 1 0 0 2 3`) has one contact normal (the
 //! force) and the others are torques kept at zero, which need no phases.
 
 use core::fmt;
@@ -51,7 +51,7 @@ use crate::validate::Check;
 
 const CHECK: Check = Check::new("PhaseMachine");
 
-/// The contact threshold of seed 2 §5.3: force control starts when the
+/// The contact threshold of Pérez-Ubeda et al. 2020 §5.3: force control starts when the
 /// measured force surpasses 1 N.
 pub const DEFAULT_CONTACT_THRESHOLD: f64 = 1.0;
 
@@ -67,21 +67,21 @@ pub enum Phase {
     /// machine's account, the force law is not in charge.
     Idle,
     /// Free-space motion towards the surface at the constant approach speed
-    /// (seed 2 §5.3: constant speed in −Z; seed 1 Fig. 8 `FTRACK` after
+    /// (Pérez-Ubeda et al. 2020 §5.3: constant speed in −Z; Nemec & Zlajpah 1994 Fig. 8 `FTRACK` after
     /// `APPRO`).
     Approach,
     /// In contact, the force law runs at the reduced impact gain until the
-    /// force first reaches the reference (seed 2 §3, §5.3).
+    /// force first reaches the reference (Pérez-Ubeda et al. 2020 §3, §5.3).
     Impact,
     /// Force tracking at the full gain; the path along the free axes may
-    /// advance (seed 2 §5.3: "the robot started a controlled movement on the
-    /// Y direction"; seed 1 `FTRACK`).
+    /// advance (Pérez-Ubeda et al. 2020 §5.3: "the robot started a controlled movement on the
+    /// Y direction"; Nemec & Zlajpah 1994 `FTRACK`).
     Tracking,
     /// Contact lost during impact or tracking: the force law is frozen and
     /// the tool re-approaches at the bounded re-approach speed.
     Lost,
     /// Moving away from the surface at the depart speed for the depart
-    /// distance (seed 1 Fig. 8 `DEPART FOR`).
+    /// distance (Nemec & Zlajpah 1994 Fig. 8 `DEPART FOR`).
     Depart,
     /// The depart is complete; like [`Phase::Idle`], ready for a new task.
     Done,
@@ -118,10 +118,10 @@ impl fmt::Display for Phase {
 /// A command of the task program.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum PhaseCommand {
-    /// Start the approach (seed 1 `FTRACK`, seed 2 §5.3). Accepted in
+    /// Start the approach (Nemec & Zlajpah 1994 `FTRACK`, Pérez-Ubeda et al. 2020 §5.3). Accepted in
     /// [`Phase::Idle`] and [`Phase::Done`].
     Approach,
-    /// Move away from the surface (seed 1 `DEPART FOR`). Accepted in every
+    /// Move away from the surface (Nemec & Zlajpah 1994 `DEPART FOR`). Accepted in every
     /// phase but [`Phase::Depart`].
     Depart,
     /// Stop: go to [`Phase::Idle`] with zero velocity and the law frozen.
@@ -223,7 +223,7 @@ impl core::error::Error for PhaseFault {}
 pub struct PhaseConfig<T> {
     /// Period `T` of [`PhaseMachine::step`] (the main tick), s, `> 0`.
     pub period: T,
-    /// Contact when `|F|` exceeds it (strictly), N, `>= 0`. Seed 2 §5.3:
+    /// Contact when `|F|` exceeds it (strictly), N, `>= 0`. Pérez-Ubeda et al. 2020 §5.3:
     /// 1 N ([`DEFAULT_CONTACT_THRESHOLD`]).
     pub contact_threshold: T,
     /// Contact is lost when `|F|` stays strictly below it, N, `>= 0` and
@@ -237,13 +237,13 @@ pub struct PhaseConfig<T> {
     /// force first reaches or crosses the reference).
     pub reach_band: T,
     /// Scale of the force law's gains during [`Phase::Impact`], in `(0, 1]`
-    /// (seed 2 §5.3: "a proportional gain of less value"; seed 2 §3,
+    /// (Pérez-Ubeda et al. 2020 §5.3: "a proportional gain of less value"; Pérez-Ubeda et al. 2020 §3,
     /// Zotovic & Valera: reduced gain at impact). Their switched-off
     /// proportional term, a scale of 0, is excluded: 0 means a frozen law
     /// here ([`PhaseOutput::gain_scale`]).
     pub impact_gain_scale: T,
-    /// Speed towards the surface in [`Phase::Approach`], m/s, `> 0` (seed 2
-    /// §5.3: constant speed; keep it within seed 1's `SPEED`/`MAXSP`). No
+    /// Speed towards the surface in [`Phase::Approach`], m/s, `> 0` (Pérez-Ubeda et al. 2020
+    /// §5.3: constant speed; keep it within Nemec & Zlajpah's `SPEED`/`MAXSP`). No
     /// velocity into the surface is ever commanded faster than this.
     pub approach_speed: T,
     /// Speed towards the surface in [`Phase::Lost`], m/s, `> 0` and
@@ -252,13 +252,13 @@ pub struct PhaseConfig<T> {
     /// Speed away from the surface in [`Phase::Depart`], m/s, `> 0`.
     pub depart_speed: T,
     /// Distance moved away from the surface in [`Phase::Depart`], m, `> 0`
-    /// (seed 1 Fig. 8: `DEPART FOR 0 -10 0`, 10 mm), at most
+    /// (Nemec & Zlajpah 1994 Fig. 8: `DEPART FOR 0 -10 0`, 10 mm), at most
     /// `u32::MAX · depart_speed · period`.
     pub depart_distance: T,
 }
 
 impl<T: Scalar> PhaseConfig<T> {
-    /// A configuration with the seed-2 contact threshold and the following
+    /// A configuration with the Pérez-Ubeda et al. 2020 contact threshold and the following
     /// defaults, which the papers do not give and which are assumptions to
     /// tune: loss threshold 0.5 N for 3 ticks, reach band 0 N (the reference
     /// itself), impact gain scale 0.5, re-approach at half the approach
@@ -312,7 +312,7 @@ pub struct PhaseOutput<T> {
     /// otherwise. Always within `[−depart_speed, approach_speed]`.
     pub velocity: T,
     /// Whether the path along the free axes may advance on this tick: only
-    /// in [`Phase::Tracking`] (seed 2 §5.3: the lateral motion starts when
+    /// in [`Phase::Tracking`] (Pérez-Ubeda et al. 2020 §5.3: the lateral motion starts when
     /// the reference is reached).
     pub path_may_advance: bool,
     /// The input fault of this tick, if any; the machine held.
@@ -323,8 +323,8 @@ pub struct PhaseOutput<T> {
     pub rejected: Option<PhaseCommand>,
 }
 
-/// The task-phase state machine of one contact normal (seed 2 §3, §5.3,
-/// Fig. 5; seed 1 §3–4, Fig. 8).
+/// The task-phase state machine of one contact normal (Pérez-Ubeda et al. 2020 §3, §5.3,
+/// Fig. 5; Nemec & Zlajpah 1994 §3–4, Fig. 8).
 ///
 /// # Transitions
 ///
@@ -370,7 +370,7 @@ pub struct PhaseOutput<T> {
 /// distance is dropped), and goes to [`Phase::Done`] on the next tick. When
 /// the command reaches the robot unchanged (the guard's `max_speed` at
 /// least `depart_speed`), the robot has travelled that far once its loop
-/// delay (seed 1 §3: 20 ms) has passed.
+/// delay (Nemec & Zlajpah 1994 §3: 20 ms) has passed.
 ///
 /// # Faults: non-finite input
 ///
@@ -401,7 +401,7 @@ pub struct PhaseOutput<T> {
 ///
 /// ```
 /// use forcectl::{Phase, PhaseCommand, PhaseConfig, PhaseInput, PhaseMachine, PhaseReason};
-/// // 8 ms ticks (seed 2's UR3), approach at 10 mm/s, depart 10 mm (seed 1 Fig. 8).
+/// // 8 ms ticks (Pérez-Ubeda et al.'s UR3), approach at 10 mm/s, depart 10 mm (Nemec & Zlajpah 1994 Fig. 8).
 /// let mut m = PhaseMachine::<f64>::new(PhaseConfig::new(0.008, 0.01, 0.01)).unwrap();
 /// let tick = |m: &mut PhaseMachine<f64>, force: f64, command| {
 ///     m.step(&PhaseInput { force, force_ref: 5.0, command })

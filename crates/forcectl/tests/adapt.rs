@@ -1,4 +1,4 @@
-//! The stiffness estimator (seed 1 §2.3, eq. 16) and the adaptive gain
+//! The stiffness estimator (Nemec & Zlajpah 1994 §2.3, eq. 16) and the adaptive gain
 //! (eq. 17–18) on synthetic spring contacts at the 10 ms main period:
 //! against batch least squares, under 1 % force noise, without excitation for
 //! 10⁶ steps, across a 4x stiffness jump, and on bad input.
@@ -13,9 +13,9 @@ use proptest::prelude::*;
 
 /// Main period, s.
 const T: f64 = 0.01;
-/// Seed 1's nominal sensor + environment stiffness, N/rad.
+/// Nemec & Zlajpah's nominal sensor + environment stiffness, N/rad.
 const K_SE: f64 = 350.0;
-/// Desired force, N (seed 1's deburring force); the noise is 1 % of it.
+/// Desired force, N (Nemec & Zlajpah's deburring force); the noise is 1 % of it.
 const F_D: f64 = 70.0;
 
 /// A unilateral spring contact at `xc`: `F = k max(0, x - xc)`.
@@ -100,7 +100,7 @@ fn unit_forgetting_equals_batch_least_squares() {
 }
 
 /// Contact is declared when the measured force exceeds 5 noise standard
-/// deviations (seed 2's 1 N threshold would fire on 0.7 N noise alone).
+/// deviations (Pérez-Ubeda et al.'s 1 N threshold would fire on 0.7 N noise alone).
 const CONTACT: f64 = 5.0 * 0.01 * F_D;
 
 /// Runs the contact manoeuvre with 1 % force noise, contact declared at
@@ -494,7 +494,7 @@ fn bad_estimator_configuration_is_refused_naming_field_and_value() {
 
 fn gain_config() -> AdaptiveGainConfig<f64, 2> {
     AdaptiveGainConfig {
-        // Seed 1: 0.06 rad/N at ζ = 0.5 for 350 N/rad; a second axis in m.
+        // Nemec & Zlajpah 1994: 0.06 rad/N at ζ = 0.5 for 350 N/rad; a second axis in m.
         k0: SVector::from([0.06 * 350.0, 0.002 * 5000.0]),
         gain_min: SVector::from([0.005, 1e-4]),
         gain_max: SVector::from([0.1, 0.01]),
@@ -517,7 +517,7 @@ fn adaptive_gain_keeps_the_loop_gain_at_k0() {
         }
         assert_eq!(g.saturated(), &[false, false]);
     }
-    // Seed 1's figures: 350 N/rad → 0.06 rad/N; a 4x stiffer contact → a quarter of it.
+    // Nemec & Zlajpah's figures: 350 N/rad → 0.06 rad/N; a 4x stiffer contact → a quarter of it.
     assert!((g.step(&SVector::from([350.0, 5000.0]), &[true; 2])[0] - 0.06).abs() < 1e-15);
     assert!((g.step(&SVector::from([1400.0, 5000.0]), &[true; 2])[0] - 0.015).abs() < 1e-15);
 }

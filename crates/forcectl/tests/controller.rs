@@ -154,7 +154,7 @@ fn engage_takes_over_the_current_command_without_a_step() {
     assert!((out.command[0] - (0.3 + 0.01 * T * 8.0)).abs() < 1e-12);
 }
 
-/// Seed 1 §2.3 on an ideal inner loop: the stiffness rises fourfold mid-run
+/// Nemec & Zlajpah 1994 §2.3 on an ideal inner loop: the stiffness rises fourfold mid-run
 /// and the adaptive gain brings `K_f K̂_se` back to `K_0`.
 #[test]
 fn adaptive_law_restores_the_loop_gain_after_a_stiffness_rise() {

@@ -1,4 +1,4 @@
-//! The hybrid combination of seed 1 eq. 1 and the FSEL selection of seed 1 §3.
+//! The hybrid combination of Nemec & Zlajpah 1994 eq. 1 and the FSEL selection of Nemec & Zlajpah 1994 §3.
 
 use forcectl::{ConfigError, Interval, Rule, Scalar, Selection};
 use nalgebra::{SMatrix, SVector, Vector3};
@@ -31,7 +31,7 @@ fn combine_does_not_leak_non_finite_unselected_entries() {
 
 #[test]
 fn fsel_of_the_deburring_program() {
-    // Seed 1 Fig. 8: FSEL 0 1 0 0 2 3, three-channel wrist sensor.
+    // Nemec & Zlajpah 1994 Fig. 8: FSEL 0 1 0 0 2 3, three-channel wrist sensor.
     let sel = Selection::<6, 3>::new([0, 1, 0, 0, 2, 3]).unwrap();
     let force: Vec<bool> = (0..6).map(|i| sel.is_force(i)).collect();
     assert_eq!(force, [false, true, false, false, true, true]);

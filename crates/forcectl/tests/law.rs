@@ -1,4 +1,4 @@
-//! The force laws: output limiting, the incremental PI of seed 1 eq. 9 against
+//! The force laws: output limiting, the incremental PI of Nemec & Zlajpah 1994 eq. 9 against
 //! its transfer function, anti-windup, bumpless gain change and engage, held
 //! axes on non-finite input, f32/f64 agreement and configuration errors.
 //!
@@ -101,7 +101,7 @@ fn zero_magnitude_limit_pins_the_output() {
 }
 
 // ---------------------------------------------------------------------------
-// Incremental PI (seed 1 eq. 9)
+// Incremental PI (Nemec & Zlajpah 1994 eq. 9)
 // ---------------------------------------------------------------------------
 
 fn inc_pi<const N: usize>(gain: SVector<f64, N>, xi: SVector<f64, N>) -> IncrementalPi<f64, N> {
@@ -111,7 +111,7 @@ fn inc_pi<const N: usize>(gain: SVector<f64, N>, xi: SVector<f64, N>) -> Increme
 #[test]
 fn incremental_pi_impulse_response_is_the_transfer_function() {
     // K_f (1 − ξ z^-1)/(1 − z^-1): h(0) = K_f, h(k ≥ 1) = K_f (1 − ξ).
-    // Seed 1's values on axis 0, a faster PI on axis 1.
+    // Nemec & Zlajpah's values on axis 0, a faster PI on axis 1.
     let (kf, xi) = (Vector2::new(0.06, 0.5), Vector2::new(0.997, 0.25));
     let mut pi = inc_pi(kf, xi);
     let h0 = pi.step(&Vector2::new(1.0, 1.0));
@@ -233,7 +233,7 @@ fn incremental_pi_skips_a_non_finite_error_as_if_it_had_not_been_sampled() {
 }
 
 // ---------------------------------------------------------------------------
-// Outer law (seed 2 Table 1): anti-windup and derivative
+// Outer law (Pérez-Ubeda et al. 2020 Table 1): anti-windup and derivative
 // ---------------------------------------------------------------------------
 
 #[test]

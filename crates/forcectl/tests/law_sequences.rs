@@ -14,7 +14,7 @@
 //!
 //! ```text
 //! # Reference sequences for the force laws, written from the equations of
-//! # seed 2 Table 1 / seed 1 eq. 9 and the discretisation stated in the docs.
+//! # Pérez-Ubeda et al. 2020 Table 1 / Nemec & Zlajpah 1994 eq. 9 and the discretisation stated in the docs.
 //! T = 0.01
 //! MAX, RATE = 0.5, 20.0            # |u| <= 0.5, |du| <= 20 * 0.01 = 0.2 per step
 //! fd = [10.0] * 15 + [2.0] * 15

@@ -390,7 +390,7 @@ fn depart_covers_the_configured_distance_and_ends() {
     assert!((v[24] + 0.03).abs() < 1e-12, "{}", v[24]);
     let d: f64 = v.iter().map(|v| -v * T_S).sum();
     assert!((d - 0.0123).abs() < 1e-15, "{d}");
-    // Seed 1 Fig. 8, DEPART FOR 0 -10 0 at SPEED-bounded 10 mm/s in 10 ms
+    // Nemec & Zlajpah 1994 Fig. 8, DEPART FOR 0 -10 0 at SPEED-bounded 10 mm/s in 10 ms
     // ticks: 100 ticks.
     let m = PhaseMachine::new(PhaseConfig { depart_speed: 0.01, ..cfg() }).unwrap();
     assert_eq!(m.depart_ticks(), 100);

@@ -1,4 +1,4 @@
-//! The split timing of seed 1 §3 on integer time: the 20 ms loop delay
+//! The split timing of Nemec & Zlajpah 1994 §3 on integer time: the 20 ms loop delay
 //! measured on simulated main (10 ms) and axis (1.6 ms) ticks, the delay
 //! line, and the interpolator's exactness and continuity.
 

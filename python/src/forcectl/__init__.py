@@ -2,13 +2,13 @@
 
 The Python face of the Rust crates: the core's blocks (force laws, filters,
 stiffness estimation and adaptive gain), the composed controller tick and
-the task-phase machine, the simulator's plants (seed 2's elastic-joint UR3 among them), scenarios
-(seed 1's fixed against adaptive gain, seed 2's experiments in :mod:`forcectl.seed2`),
+the task-phase machine, the simulator's plants (Pérez-Ubeda et al.'s elastic-joint UR3 among them), scenarios
+(Nemec & Zlajpah's fixed against adaptive gain, Pérez-Ubeda et al.'s experiments in :mod:`forcectl.seed2`),
 design tools and metrics, batched parameter sweeps, and the MCAP run logs.
 Every computation is the Rust one; this package converts data and draws.
 
 Units: forces in N, positions in rad (a joint) or m, times in s, gains in
-the units of the law's output per newton (rad/N for seed 1's joint).
+the units of the law's output per newton (rad/N for Nemec & Zlajpah's joint).
 """
 
 from . import interop, log, plot, seed2, sim

@@ -124,7 +124,7 @@ class ModelError(ForcectlError, ValueError):
     file: Any
 
 def load_joint_params(path: _PathLike) -> Dict[str, Any]:
-    """Reads a seed 1 joint parameter file (TOML, e.g. ``models/seed1_joint.toml``).
+    """Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, e.g. ``models/seed1_joint.toml``).
 
     Returns every value by its name (``force_gain`` rad/N, ``position_gain``
     1/s, ``environment_stiffness`` N/rad, ``period`` s, …) and under
@@ -139,7 +139,7 @@ def load_joint_params(path: _PathLike) -> Dict[str, Any]:
 
 @final
 class IncrementalPi:
-    """The discrete PI force law of seed 1 eq. 9 on 1 to 6 axes.
+    """The discrete PI force law of Nemec & Zlajpah 1994 eq. 9 on 1 to 6 axes.
 
     ``q_d(k) = q_d(k-1) + K_f (e(k) - ξ e(k-1))``, ``e = f_d - f`` (N), with
     the output limited in magnitude and rate (the state is the limited
@@ -150,13 +150,13 @@ class IncrementalPi:
     gain : float or array_like
         ``K_f`` per axis, > 0, output units per N (rad/N for a joint).
     xi : float or array_like
-        The PI zero ``ξ`` per axis, in [0, 1] (seed 1: 0.997).
+        The PI zero ``ξ`` per axis, in [0, 1] (Nemec & Zlajpah 1994: 0.997).
     max : float or array_like
         Largest ``|q_d|`` per axis (rad or m), >= 0. Default 1.
     max_rate : float or array_like
         Largest ``|dq_d/dt|`` per axis (rad/s or m/s), > 0. Default 10.
     period : float
-        Sampling period, s (seed 1: 0.01).
+        Sampling period, s (Nemec & Zlajpah 1994: 0.01).
 
     Raises
     ------
@@ -200,7 +200,7 @@ class IncrementalPi:
 
 @final
 class OuterLaw:
-    """The general outer force law of seed 2 Table 1 on 1 to 6 axes:
+    """The general outer force law of Pérez-Ubeda et al. 2020 Table 1 on 1 to 6 axes:
     ``u = K_p e + K_d de/dt + K_i ∫e dt − K_v ẋ + K_ff f_d``.
 
     P, PD, PV, PI, PID, PIV and P+FF are this law with some gains zero.
@@ -276,7 +276,7 @@ class LowPass:
     Parameters
     ----------
     pole : float
-        ``a``, rad/s (seed 1: 50).
+        ``a``, rad/s (Nemec & Zlajpah 1994: 50).
     period : float
         Sampling period, s.
     channels : int
@@ -297,7 +297,7 @@ class LowPass:
 
 @final
 class StateVariableFilter:
-    """The state-variable filter ``s/(b s + 1)`` of seed 1 eq. 16 by Tustin:
+    """The state-variable filter ``s/(b s + 1)`` of Nemec & Zlajpah 1994 eq. 16 by Tustin:
     a derivative band-limited at ``1/b`` rad/s (output: input units per s).
 
     Parameters
@@ -325,7 +325,7 @@ class StateVariableFilter:
 @final
 class StiffnessEstimator:
     """RLS estimate of the sensor + environment stiffness ``K_se`` per axis
-    from state-variable-filtered derivatives, ``dF_f = K_se dx_f`` (seed 1
+    from state-variable-filtered derivatives, ``dF_f = K_se dx_f`` (Nemec & Zlajpah 1994
     §2.3, eq. 16).
 
     Parameters
@@ -399,14 +399,14 @@ class StiffnessEstimator:
 
 @final
 class AdaptiveGain:
-    """The direct model-reference gain of seed 1 eq. 17–18:
+    """The direct model-reference gain of Nemec & Zlajpah 1994 eq. 17–18:
     ``K_f = clamp(K_0 / K̂_se, gain_min, gain_max)``, ``initial_gain`` until
     the estimate is data.
 
     Parameters
     ----------
     k0 : float or array_like
-        Reference loop gain ``K_0 = K_f,design K_se,nominal`` (seed 1: 21).
+        Reference loop gain ``K_0 = K_f,design K_se,nominal`` (Nemec & Zlajpah 1994: 21).
     gain_min, gain_max, initial_gain : float or array_like
         rad/N.
     """
@@ -425,12 +425,12 @@ class AdaptiveGain:
 
 @final
 class ForceController:
-    """One main tick of a position-based force controller (seed 1 §2–3,
-    seed 2 Fig. 1), on 1 to 6 task axes with one sensor channel per axis:
+    """One main tick of a position-based force controller (Nemec & Zlajpah 1994 §2–3,
+    Pérez-Ubeda et al. 2020 Fig. 1), on 1 to 6 task axes with one sensor channel per axis:
 
     raw sensor → conditioning (bias, tool gravity, deadband, saturation,
     faults) → FSEL routing → the force law (optionally behind the adaptive
-    gain ``K_f = K_0 / K̂_se``) → ``y_d = S x_f + (I − S) x_p`` (seed 1
+    gain ``K_f = K_0 / K̂_se``) → ``y_d = S x_f + (I − S) x_p`` (Nemec & Zlajpah 1994
     eq. 1) → guard (speed on force axes, deviation on position axes, force
     stop) → command.
 
@@ -449,7 +449,7 @@ class ForceController:
     max_deviation : float or array_like
         Largest ``|command − path|`` on position axes, > 0.
     estimator, gain : StiffnessEstimator and AdaptiveGain, optional
-        Both, for the adaptive gain of seed 1 §2.3 (their configurations are
+        Both, for the adaptive gain of Nemec & Zlajpah 1994 §2.3 (their configurations are
         used; the estimator's arming is kept).
     selection : sequence of int, optional
         FSEL per axis: 0 position controlled, ``±c`` force controlled on
@@ -466,7 +466,7 @@ class ForceController:
     max_force : float or array_like, optional
         Force stop, N, > 0 (latched; :meth:`clear_fault`). Default: ``saturation``.
     contact_threshold : float or array_like
-        A force axis is in contact while ``|f|`` exceeds it, N (seed 2: 1 N).
+        A force axis is in contact while ``|f|`` exceeds it, N (Pérez-Ubeda et al. 2020: 1 N).
 
     Raises
     ------
@@ -559,8 +559,8 @@ class ForceController:
 
 @final
 class PhaseMachine:
-    """The task-phase state machine of one contact normal (seed 2 §3, §5.3,
-    Fig. 5; seed 1 Fig. 8): ``idle → approach → impact → tracking``, with
+    """The task-phase state machine of one contact normal (Pérez-Ubeda et al. 2020 §3, §5.3,
+    Fig. 5; Nemec & Zlajpah 1994 Fig. 8): ``idle → approach → impact → tracking``, with
     ``lost`` (contact lost: re-approach, law frozen), ``depart`` and ``done``.
 
     Each tick reads the measured normal force and the force reference and
@@ -575,9 +575,9 @@ class PhaseMachine:
     approach_speed : float
         Speed towards the surface in ``approach``, m/s, > 0.
     depart_distance : float
-        Distance moved away in ``depart``, m, > 0 (seed 1 Fig. 8: 0.01).
+        Distance moved away in ``depart``, m, > 0 (Nemec & Zlajpah 1994 Fig. 8: 0.01).
     contact_threshold : float, optional
-        Contact when ``|F|`` exceeds it, N (seed 2 §5.3: 1 N, the default).
+        Contact when ``|F|`` exceeds it, N (Pérez-Ubeda et al. 2020 §5.3: 1 N, the default).
     loss_threshold : float, optional
         Contact is lost when ``|F|`` stays below it, N, < contact_threshold (default 0.5).
     loss_ticks : int, optional
@@ -725,7 +725,7 @@ class TfPlant:
     def __new__(cls, num: npt.ArrayLike, den: npt.ArrayLike, period: float = 0.01) -> "TfPlant": ...
     @staticmethod
     def seed1() -> "TfPlant":
-        """Seed 1's printed reduced ``G(z)`` at 10 ms (from ``q_d`` to the filtered position, rad/rad)."""
+        """Nemec & Zlajpah's printed reduced ``G(z)`` at 10 ms (from ``q_d`` to the filtered position, rad/rad)."""
     def step(self, u: float) -> float:
         """One period: takes ``u(k)``, returns ``y(k)``."""
     def run(self, u: npt.ArrayLike) -> _FloatArray: ...
@@ -755,7 +755,7 @@ class TfPlant:
 
 @final
 class JointPlant:
-    """Seed 1's continuous joint (motor, gear, velocity PI, position loop;
+    """Nemec & Zlajpah's continuous joint (motor, gear, velocity PI, position loop;
     eq. 5–8) integrated exactly (ZOH) at a fine step.
 
     Parameters
@@ -786,16 +786,16 @@ class JointPlant:
 
 @final
 class SplitJoint:
-    """The joint model under the split timing of seed 1 §3, as a scenario plant.
+    """The joint model under the split timing of Nemec & Zlajpah 1994 §3, as a scenario plant.
 
     Parameters
     ----------
     params : dict, optional
         Joint parameter overrides.
     plant_step, main_period, axis_period : float
-        s (seed 1: 0.1 ms, 10 ms, 1.6 ms).
+        s (Nemec & Zlajpah 1994: 0.1 ms, 10 ms, 1.6 ms).
     exchange_delay : int
-        Main ticks in the exchange (seed 1: 1, i.e. 20 ms of loop delay).
+        Main ticks in the exchange (Nemec & Zlajpah 1994: 1, i.e. 20 ms of loop delay).
     antialias_pole : float
         rad/s.
     """
@@ -817,12 +817,12 @@ class SplitJoint:
 @final
 class ForceLoop:
     """The force loop ``K_f · K_f(1-ξz⁻¹)/(1-z⁻¹) · G(z) · K_se`` with unity
-    negative feedback (seed 1 eq. 9), for discrete root-locus design (Fig. 2).
+    negative feedback (Nemec & Zlajpah 1994 eq. 9), for discrete root-locus design (Fig. 2).
 
     Parameters
     ----------
     plant : TfPlant, optional
-        ``G(z)`` (default: seed 1's printed one).
+        ``G(z)`` (default: Nemec & Zlajpah's printed one).
     stiffness : float
         ``K_se``, N/rad.
     xi : float
@@ -854,7 +854,7 @@ class ForceLoop:
     def period(self) -> float: ...
 
 def seed1_joint_params() -> Dict[str, float]:
-    """Seed 1's joint parameter table (read as documented in ``forcectl-sim``)."""
+    """Nemec & Zlajpah's joint parameter table (read as documented in ``forcectl-sim``)."""
 
 def joint_loop_plant(
     *,
@@ -889,12 +889,12 @@ def contact_losses(flags: npt.ArrayLike) -> int:
 def stiffness_change(
     factor: float, *, plant: str = "printed", test_step: bool = False, nominal: bool = False, xi: Optional[float] = None
 ) -> Dict[str, Any]:
-    """Seed 1 Fig. 5–6's runs: per run ``columns``, ``loss_times``, ``max_force``,
+    """Nemec & Zlajpah 1994 Fig. 5–6's runs: per run ``columns``, ``loss_times``, ``max_force``,
     ``metrics``; and ``design``, ``protocol`` (use :func:`forcectl.stiffness_change`)."""
 
 @final
 class ElasticArm:
-    """Seed 2's six-joint elastic arm (eq. 1–2): link side ``q`` and motor
+    """Pérez-Ubeda et al.'s six-joint elastic arm (eq. 1–2): link side ``q`` and motor
     side ``θ`` coupled by the joint springs, constant diagonal link inertia
     ``diag M(q)`` at the construction pose, no gravity (the robot
     controller compensates it), integrated exactly (ZOH) at the fine step.
@@ -902,14 +902,14 @@ class ElasticArm:
     Parameters
     ----------
     urdf, params : path, optional
-        The URDF and the parameter file (TOML). Default: seed 2's UR3,
+        The URDF and the parameter file (TOML). Default: Pérez-Ubeda et al.'s UR3,
         ``models/ur3.urdf`` and ``models/ur3.toml``, built into the module
         (either can be replaced alone).
     base, tip : str
         The chain's first and last link.
     q : array_like of 6 floats, optional
         The pose, rad, at which ``M`` is evaluated and the arm starts at rest
-        (default: near the middle of seed 2's polishing stroke).
+        (default: near the middle of Pérez-Ubeda et al.'s polishing stroke).
     step : float
         The fine step, s (default 50 µs).
     surface_z : float, optional
@@ -1025,7 +1025,7 @@ def seed2_inner(
     force_ref: Optional[float] = None,
     segments: Optional[int] = None,
 ) -> List[Dict[str, Any]]:
-    """Seed 2 §6.1's runs (use :func:`forcectl.seed2.inner_loops`)."""
+    """Pérez-Ubeda et al. 2020 §6.1's runs (use :func:`forcectl.seed2.inner_loops`)."""
 
 def seed2_outer(
     *,
@@ -1034,7 +1034,7 @@ def seed2_outer(
     material: str = "polymer",
     force_ref: Optional[float] = None,
 ) -> List[Dict[str, Any]]:
-    """Seed 2 §6.2's runs (use :func:`forcectl.seed2.outer_laws`)."""
+    """Pérez-Ubeda et al. 2020 §6.2's runs (use :func:`forcectl.seed2.outer_laws`)."""
 
 def seed2_polishing(
     *,
@@ -1045,7 +1045,7 @@ def seed2_polishing(
     height: Optional[float] = None,
     slope: Optional[float] = None,
 ) -> List[Dict[str, Any]]:
-    """Seed 2 §6.3's runs (use :func:`forcectl.seed2.polishing`)."""
+    """Pérez-Ubeda et al. 2020 §6.3's runs (use :func:`forcectl.seed2.polishing`)."""
 
 def sweep_step(
     plant: Union[TfPlant, SplitJoint, None] = None,

@@ -32,7 +32,7 @@ def to_transfer_function(plant: TfPlant) -> Any:
 
 
 def pi_controller(gain: float, xi: float, period: float) -> Any:
-    """Seed 1 eq. 9 as a transfer function: ``K_f (1 - ξ z⁻¹)/(1 - z⁻¹)``."""
+    """Nemec & Zlajpah 1994 eq. 9 as a transfer function: ``K_f (1 - ξ z⁻¹)/(1 - z⁻¹)``."""
     return _control().tf([gain, -gain * xi], [1.0, -1.0], period)
 
 

@@ -1,18 +1,18 @@
 """The papers' figures, drawn with matplotlib (an optional dependency).
 
-- :func:`root_locus` — seed 1 Fig. 2: the discrete root locus of the force
+- :func:`root_locus` — Nemec & Zlajpah 1994 Fig. 2: the discrete root locus of the force
   loop with the critical gain and the gain for a damping ratio marked.
 - :func:`force_traces` — force against time for several runs and their
-  reference: the step responses of seed 1 Fig. 5–6 (fixed against adaptive
+  reference: the step responses of Nemec & Zlajpah 1994 Fig. 5–6 (fixed against adaptive
   gain, with :func:`fixed_vs_adaptive` adding the estimated gain), the
-  inner- and outer-loop comparisons of seed 2 Fig. 6–10 and polishing, Fig.
+  inner- and outer-loop comparisons of Pérez-Ubeda et al. 2020 Fig. 6–10 and polishing, Fig.
   11–12.
-- :func:`inner_loops` — seed 2 Fig. 6–8: the force along the stroke under
+- :func:`inner_loops` — Pérez-Ubeda et al. 2020 Fig. 6–8: the force along the stroke under
   each inner loop on both plates, and (Fig. 7) the Cartesian stiffness
   ``K_z`` of eq. 12 under the position loop.
-- :func:`outer_laws` — seed 2 Fig. 9–10: PD and PV against P, PI and P+FF
+- :func:`outer_laws` — Pérez-Ubeda et al. 2020 Fig. 9–10: PD and PV against P, PI and P+FF
   against P.
-- :func:`polishing` — seed 2 Fig. 11–12 and Table 8: polishing at each
+- :func:`polishing` — Pérez-Ubeda et al. 2020 Fig. 11–12 and Table 8: polishing at each
   reference with force control and without, and the statistics of each
   stroke.
 - :func:`sweep_map` — a metric over a sweep's grid.
@@ -32,7 +32,7 @@ from ._forcectl import ForceLoop
 
 __all__ = ["fixed_vs_adaptive", "force_traces", "inner_loops", "outer_laws", "polishing", "root_locus", "sweep_map"]
 
-#: The paper's colours: polymer orange, aluminium blue (seed 2 Fig. 6, 8).
+#: The paper's colours: polymer orange, aluminium blue (Pérez-Ubeda et al. 2020 Fig. 6, 8).
 PLATE_COLOURS = {"polymer": "tab:orange", "aluminium": "tab:blue"}
 
 
@@ -68,14 +68,14 @@ def root_locus(
     zeta: float = 0.5,
     ax: Any = None,
 ) -> Any:
-    """Seed 1 Fig. 2: the closed-loop poles of ``K_f · PI(z) · G(z) · K_se`` as
+    """Nemec & Zlajpah 1994 Fig. 2: the closed-loop poles of ``K_f · PI(z) · G(z) · K_se`` as
     ``K_f`` grows, inside the unit circle, with the critical gain (a pole on
     the circle) and the gain for damping ``zeta`` marked.
 
     Parameters
     ----------
     loop : ForceLoop, optional
-        The loop (default: seed 1's printed ``G(z)``, ``K_se`` = 350 N/rad, ξ = 0.997).
+        The loop (default: Nemec & Zlajpah's printed ``G(z)``, ``K_se`` = 350 N/rad, ξ = 0.997).
     gains : array_like, optional
         Gains to draw, rad/N (default: 400 gains up to 1.5 × the critical gain).
     zeta : float
@@ -113,7 +113,7 @@ def force_traces(
     title: Optional[str] = None,
     colours: Optional[Sequence[Any]] = None,
 ) -> Any:
-    """Force against time for several runs: seed 1 Fig. 5–6, seed 2
+    """Force against time for several runs: Nemec & Zlajpah 1994 Fig. 5–6, Pérez-Ubeda et al. 2020
     Fig. 6, 8–12.
 
     Parameters
@@ -158,7 +158,7 @@ def fixed_vs_adaptive(
     *,
     axes: Any = None,
 ) -> Any:
-    """Seed 1 Fig. 5–6: the step response with the fixed and with the adaptive
+    """Nemec & Zlajpah 1994 Fig. 5–6: the step response with the fixed and with the adaptive
     gain; if ``gain`` gives ``time`` and ``gain`` arrays, the gain ``K_f =
     K_0 / K̂_se`` below (rad/N), and if it also gives ``estimate`` and
     ``stiffness`` (N/rad, e.g. an :class:`forcectl.sim.AdaptiveRun`), the
@@ -186,7 +186,7 @@ def fixed_vs_adaptive(
 
 
 def inner_loops(result: Any, *, axes: Any = None) -> Any:
-    """Seed 2 Fig. 6–8: for each inner loop of ``result`` (a
+    """Pérez-Ubeda et al. 2020 Fig. 6–8: for each inner loop of ``result`` (a
     :class:`forcectl.seed2.InnerLoops`) the force against time on the polymer
     (orange) and the aluminium plate (blue), and, last, Fig. 7: the force
     under the incremental position loop on polymer with eq. 12's ``K_z``
@@ -221,7 +221,7 @@ def inner_loops(result: Any, *, axes: Any = None) -> Any:
 
 
 def outer_laws(result: Any, *, axes: Any = None) -> Any:
-    """Seed 2 Fig. 9–10 from a :class:`forcectl.seed2.OuterLaws`: PD (blue)
+    """Pérez-Ubeda et al. 2020 Fig. 9–10 from a :class:`forcectl.seed2.OuterLaws`: PD (blue)
     and PV (yellow) against P (orange), then PI and P+FF against P. Returns
     the two axes."""
     colours = {"p": "tab:orange", "pd": "tab:blue", "pv": "gold", "pi": "tab:blue", "p_ff": "tab:green", "piv": "tab:purple"}
@@ -238,7 +238,7 @@ def outer_laws(result: Any, *, axes: Any = None) -> Any:
 
 
 def polishing(result: Any, *, axes: Any = None) -> Any:
-    """Seed 2 Fig. 11–12 and Table 8 from a :class:`forcectl.seed2.Polishing`:
+    """Pérez-Ubeda et al. 2020 Fig. 11–12 and Table 8 from a :class:`forcectl.seed2.Polishing`:
     one panel per reference with force control (the first also showing the
     run without force control, green, as Fig. 11), then the statistics of
     each stroke (mean ± std, min and max, N, against each run's reference).

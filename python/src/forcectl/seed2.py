@@ -1,4 +1,4 @@
-"""Seed 2's experiments on the simulated UR3 (Pérez-Ubeda et al. 2020, §6).
+"""Pérez-Ubeda et al.'s experiments on the simulated UR3 (Pérez-Ubeda et al. 2020, §6).
 
 Each function runs the Rust experiment of ``forcectl_sim::scenario::seed2``
 (its runs in parallel, the GIL released) and returns its runs as
@@ -66,7 +66,7 @@ class TaskRun(Frame):
     command : the normal command sent (m of a position or increment, m/s of a twist)
     u : the outer law's output along the normal (m or m/s)
     gain_scale : the impact phase's scaling of the law's gains
-    kz : N/m, seed 2 eq. 12's Cartesian stiffness ``K_z`` along the normal
+    kz : N/m, Pérez-Ubeda et al. 2020 eq. 12's Cartesian stiffness ``K_z`` along the normal
     active_k : the loop's active stiffness along the normal, N/m (N s/m for a velocity loop)
     contact : bool, the true normal force is positive
 
@@ -90,7 +90,7 @@ class TaskRun(Frame):
     emergency_stop : float or None
         Time of the force stop, s.
     metrics : dict or None
-        Over the stroke (seed 2 Tables 6 and 8), the pick band ±1 N:
+        Over the stroke (Pérez-Ubeda et al. 2020 Tables 6 and 8), the pick band ±1 N:
         ``mean``, ``std`` (with n − 1), ``max``, ``min``, ``force_ref``,
         ``band`` (N), ``error_pct`` (100 |mean − F_d|/F_d, %), ``duration``
         (s), ``samples``, ``below``/``above`` (samples outside the band),
@@ -228,7 +228,7 @@ class InnerLoops(Runs[InnerRun]):
         raise KeyError(f"no run of loop {loop!r} on {plate!r}")
 
     def plot(self, axes: Any = None) -> Any:
-        """Seed 2 Fig. 6–8 (:func:`forcectl.plot.inner_loops`); returns the axes."""
+        """Pérez-Ubeda et al. 2020 Fig. 6–8 (:func:`forcectl.plot.inner_loops`); returns the axes."""
         from .plot import inner_loops as draw
 
         return draw(self, axes=axes)
@@ -245,7 +245,7 @@ class OuterLaws(Runs[OuterRun]):
         raise KeyError(f"no run of law {law!r}")
 
     def plot(self, axes: Any = None) -> Any:
-        """Seed 2 Fig. 9–10 (:func:`forcectl.plot.outer_laws`); returns the axes."""
+        """Pérez-Ubeda et al. 2020 Fig. 9–10 (:func:`forcectl.plot.outer_laws`); returns the axes."""
         from .plot import outer_laws as draw
 
         return draw(self, axes=axes)
@@ -265,7 +265,7 @@ class Polishing(Runs[PolishRun]):
         return next(r for r in self if r.kind == "uncontrolled")
 
     def plot(self, axes: Any = None) -> Any:
-        """Seed 2 Fig. 11–12 and Table 8 (:func:`forcectl.plot.polishing`); returns the axes."""
+        """Pérez-Ubeda et al. 2020 Fig. 11–12 and Table 8 (:func:`forcectl.plot.polishing`); returns the axes."""
         from .plot import polishing as draw
 
         return draw(self, axes=axes)
@@ -281,7 +281,7 @@ def inner_loops(
     force_ref: Optional[float] = None,
     segments: Optional[int] = None,
 ) -> InnerLoops:
-    """Seed 2 §6.1 (Fig. 6–8): the three inner loops on both plates.
+    """Pérez-Ubeda et al. 2020 §6.1 (Fig. 6–8): the three inner loops on both plates.
 
     The absolute and incremental position loops map by the Jacobian inverse
     and run a P law (``kp_position``) with the constant feed-forward that
@@ -338,7 +338,7 @@ def outer_laws(
     material: str = "polymer",
     force_ref: Optional[float] = None,
 ) -> OuterLaws:
-    """Seed 2 §6.2 (Fig. 9–10, Tables 6–7): the outer laws on the velocity loop.
+    """Pérez-Ubeda et al. 2020 §6.2 (Fig. 9–10, Tables 6–7): the outer laws on the velocity loop.
 
     P, PV, PD, PI, PIV and P+FF with Table 6's gains (``K_pf`` = 0.001
     (m/s)/N, ``K_if`` = 0.0001 (m/s)/(N s), ``K_vf`` = 0.03, FF = 1e-6
@@ -381,7 +381,7 @@ def polishing(
     height: Optional[float] = None,
     slope: Optional[float] = None,
 ) -> Polishing:
-    """Seed 2 §6.3 (Fig. 11–12, Table 8): polishing with and without force control.
+    """Pérez-Ubeda et al. 2020 §6.3 (Fig. 11–12, Table 8): polishing with and without force control.
 
     The ball with the polishing pad in series (1·10⁴ N/m) on an aluminium
     plate that is not where the program assumes it (by default 1 mm lower

@@ -83,7 +83,7 @@ def step_response(
     duration: float = 3.0,
     band: float = 0.02,
 ) -> StepResponse:
-    """Simulates a force step under the incremental PI of seed 1 eq. 9.
+    """Simulates a force step under the incremental PI of Nemec & Zlajpah 1994 eq. 9.
 
     At ``t = 0`` the joint rests on the surface with no force and the force
     reference steps to ``force_ref``; every main tick the law computes
@@ -93,14 +93,14 @@ def step_response(
     Parameters
     ----------
     plant : TfPlant or SplitJoint, optional
-        The plant: a discrete ``G(z)`` at the loop period (default: seed 1's
+        The plant: a discrete ``G(z)`` at the loop period (default: Nemec & Zlajpah's
         printed ``G(z)``, 10 ms), or the joint model under the split timing.
     gain : float
-        ``K_f``, rad/N (seed 1: 0.06).
+        ``K_f``, rad/N (Nemec & Zlajpah 1994: 0.06).
     stiffness : float
-        ``K_se``, N/rad (seed 1: 350).
+        ``K_se``, N/rad (Nemec & Zlajpah 1994: 350).
     xi : float
-        The PI zero ``ξ`` in [0, 1] (seed 1: 0.997).
+        The PI zero ``ξ`` in [0, 1] (Nemec & Zlajpah 1994: 0.997).
     force_ref : float
         ``F_d`` after the step, N (> 0).
     max_command, max_rate : float
@@ -180,7 +180,7 @@ _STEP_FIELDS = field_names(_forcectl.STEP_COLUMNS)
 
 
 class AdaptiveRun(Frame):
-    """Trace of one run of seed 1's stiffness protocol (one row per main tick).
+    """Trace of one run of Nemec & Zlajpah's stiffness protocol (one row per main tick).
 
     Fields
     ------
@@ -192,7 +192,7 @@ class AdaptiveRun(Frame):
     contact : bool, in contact at the tick
     stiffness : N/rad, the true contact stiffness ``K_se``
     estimate : N/rad, the estimate ``K̂_se`` (NaN for the fixed gain)
-    gain : rad/N, the law's ``K_f`` after the tick (``K_0 / K̂_se``, seed 1 eq. 17, when adapted)
+    gain : rad/N, the law's ``K_f`` after the tick (``K_0 / K̂_se``, Nemec & Zlajpah 1994 eq. 17, when adapted)
     forgetting : the estimator's forgetting factor ``λ`` (NaN for the fixed gain)
     covariance : (s/rad)², the RLS covariance ``P`` (NaN for the fixed gain)
     updating : bool, the estimator updated at the tick
@@ -228,7 +228,7 @@ class AdaptiveRun(Frame):
 
 
 class StiffnessChange(Runs[AdaptiveRun]):
-    """Seed 1 Fig. 5–6: the fixed and the adaptive gain (and optionally the
+    """Nemec & Zlajpah 1994 Fig. 5–6: the fixed and the adaptive gain (and optionally the
     nominal run) through one stiffness change.
 
     Attributes
@@ -259,7 +259,7 @@ class StiffnessChange(Runs[AdaptiveRun]):
         self.protocol: Dict[str, Any] = dict(raw["protocol"])
 
     def plot(self, axes: Any = None) -> Any:
-        """Seed 1 Fig. 5–6: the forces, the gains and the estimated against the
+        """Nemec & Zlajpah 1994 Fig. 5–6: the forces, the gains and the estimated against the
         true stiffness (:func:`forcectl.plot.fixed_vs_adaptive`); returns the axes."""
         from .plot import fixed_vs_adaptive
 
@@ -282,14 +282,14 @@ def stiffness_change(
     nominal: bool = False,
     xi: Optional[float] = None,
 ) -> StiffnessChange:
-    """Seed 1 Fig. 5–6: the fixed against the adaptive gain when the contact
+    """Nemec & Zlajpah 1994 Fig. 5–6: the fixed against the adaptive gain when the contact
     stiffness changes, run by ``forcectl_sim::scenario::stiffness``.
 
     The protocol: at ``t = 0`` the reference steps to 60 N at the nominal
     350 N/rad; at 2 s the stiffness is multiplied by ``factor`` (the force
     continuous: the contact point moves) and the reference steps to 70 N;
     with ``test_step`` the reference steps to 80 N at 3 s (run to 4.5 s,
-    else to 5 s). The law is the incremental PI of seed 1 eq. 9 with ``ξ`` =
+    else to 5 s). The law is the incremental PI of Nemec & Zlajpah 1994 eq. 9 with ``ξ`` =
     ``xi`` and ``K_f`` for a damping ratio of 0.5 on the nominal loop (the
     root-locus design); the adaptive gain is ``K_f = K_0 / K̂_se`` (eq. 17)
     with the RLS estimate of eq. 16–18 (variable forgetting factor).
@@ -297,10 +297,10 @@ def stiffness_change(
     Parameters
     ----------
     factor : float
-        The stiffness after the change over the nominal one (> 0; seed 1
+        The stiffness after the change over the nominal one (> 0; Nemec & Zlajpah 1994
         Fig. 5: a rise, 4; a fall, 0.25).
     plant : {'printed', 'joint'}
-        Seed 1's printed ``G(z)`` at 10 ms, or the joint model of eq. 5–8
+        Nemec & Zlajpah's printed ``G(z)`` at 10 ms, or the joint model of eq. 5–8
         under the split timing of §3.
     test_step : bool
         Add the step to 80 N at 3 s (its metrics in ``metrics``).

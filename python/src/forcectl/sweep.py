@@ -21,7 +21,7 @@ from ._frame import Frame
 
 __all__ = ["SweepResult", "sweep", "PARAMETERS"]
 
-#: The parameters of the force step that a sweep can vary, with their defaults (seed 1).
+#: The parameters of the force step that a sweep can vary, with their defaults (Nemec & Zlajpah 1994).
 PARAMETERS: Dict[str, float] = {
     "gain": 0.06,
     "stiffness": 350.0,
@@ -213,7 +213,7 @@ def sweep(
     Parameters
     ----------
     plant : TfPlant or SplitJoint, optional
-        The plant of every run (default: seed 1's printed ``G(z)``). Runs on a
+        The plant of every run (default: Nemec & Zlajpah's printed ``G(z)``). Runs on a
         ``TfPlant`` are batched 16 to an instruction stream; ``SplitJoint``
         runs go one by one (threads only).
     gain, stiffness, xi, force_ref, max_command, max_rate : float or array_like

@@ -1,4 +1,4 @@
-//! `forcectl design`: root-locus design of the force loop (seed 1 §2.1, Fig. 2).
+//! `forcectl design`: root-locus design of the force loop (Nemec & Zlajpah 1994 §2.1, Fig. 2).
 
 use forcectl_sim::design::{C64, DiscreteTf, ForceLoop, ForcePath, MAX_LOOP_DELAY_SAMPLES, joint_loop_tf};
 use forcectl_sim::identify::ModelFile;
@@ -11,7 +11,7 @@ use crate::output::{check_file, write_files};
 use crate::plot::root_locus_svg;
 use crate::{DesignArgs, FeedForwardArg, PlantArg};
 
-/// Seed 1's sampling time, ns.
+/// Nemec & Zlajpah's sampling time, ns.
 const PERIOD_NS: u64 = 10_000_000;
 
 /// The identified model of `--model`.
@@ -59,7 +59,7 @@ pub(crate) fn plant_tf(args: &DesignArgs) -> Result<(DiscreteTf, String), CliErr
             }
             let g = TfPlant::seed1().tf().delayed(samples as usize);
             let extra = if samples > 0 { format!(", + {ms} ms of delay") } else { String::new() };
-            Ok((g, format!("seed 1's printed G(z) (§2.1; T_s = 10 ms, one sample of delay inside{extra})")))
+            Ok((g, format!("Nemec & Zlajpah's printed G(z) (§2.1; T_s = 10 ms, one sample of delay inside{extra})")))
         }
         PlantArg::Joint => {
             let seed = JointParams::seed1();
@@ -78,7 +78,7 @@ pub(crate) fn plant_tf(args: &DesignArgs) -> Result<(DiscreteTf, String), CliErr
             Ok((
                 g,
                 format!(
-                    "seed 1's joint model (eq. 5-8; feed-forward {what}; a/(s+a), a = 50 rad/s; ZOH at 10 ms; {ms} ms loop delay)"
+                    "Nemec & Zlajpah's joint model (eq. 5-8; feed-forward {what}; a/(s+a), a = 50 rad/s; ZOH at 10 ms; {ms} ms loop delay)"
                 ),
             ))
         }
@@ -122,7 +122,7 @@ pub(crate) fn report(args: &DesignArgs, what: &str, s: &DesignSummary) -> String
         line(&format!("gain for zeta = {}", s.zeta), format!("K_f = {} rad/N{pair}", sig(s.design, 4))),
         line("ratio", sig(s.ratio(), 4)),
         line(
-            "seed 1 prints",
+            "Nemec & Zlajpah 1994 prints",
             "0.132 rad/N and 0.06 rad/N, ratio 2.2 (printed G(z), K_se = 350 N/rad, xi = 0.997)".into(),
         ),
     ]

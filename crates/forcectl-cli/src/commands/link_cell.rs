@@ -23,15 +23,15 @@ use crate::error::CliError;
 /// The simulated cells, by `--model`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum Model {
-    /// Seed 1's deburring cell (Nemec & Zlajpah 1994, §4): the RIKO-like arm, a three-channel
+    /// Nemec & Zlajpah's deburring cell (Nemec & Zlajpah 1994, §4): the RIKO-like arm, a three-channel
     /// wrist sensor, the edge with a bump; any period (the main CPU's period is the link's).
     Riko,
-    /// Seed 2's polishing cell (Pérez-Ubeda et al. 2020, §5.3): the UR3 with elastic joints at
+    /// Pérez-Ubeda et al.'s polishing cell (Pérez-Ubeda et al. 2020, §5.3): the UR3 with elastic joints at
     /// 8 ms, the six-axis HEX-EB165, the tilted plate with the pad.
     Ur3,
 }
 
-/// The deburring cell's configuration at `period_ns` (seed 1's split timing
+/// The deburring cell's configuration at `period_ns` (Nemec & Zlajpah's split timing
 /// with that main period).
 pub(crate) fn deburr_config(period_ns: u64) -> DeburrConfig {
     let mut cfg = DeburrConfig { sensor: wrist_sensor(1), ..DeburrConfig::default() };

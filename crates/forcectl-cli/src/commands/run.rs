@@ -33,7 +33,7 @@ use crate::error::CliError;
 pub(crate) const LOG_QUEUE: usize = 4096;
 
 /// The simulated cells, by the robot model's file stem.
-const CELLS: &str = "riko106 (the deburring cell of seed 1 §4) and ur3 (the polishing cell of seed 2 §5.3 and §6.3)";
+const CELLS: &str = "riko106 (the deburring cell of Nemec & Zlajpah 1994 §4) and ur3 (the polishing cell of Pérez-Ubeda et al. 2020 §5.3 and §6.3)";
 
 /// The robot files of `--robot`: `models/riko106` or `models/riko106.urdf`
 /// (with the `.toml` beside it), and the file stem.

@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 use std::fmt;
 
-/// One of the six task axes of the tool frame (seed 1 §3: "x y z roll pitch
+/// One of the six task axes of the tool frame (Nemec & Zlajpah 1994 §3: "x y z roll pitch
 /// yaw"): translations along and rotations about the tool's x, y and z.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Axis {

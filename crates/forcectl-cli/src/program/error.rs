@@ -312,7 +312,7 @@ impl fmt::Display for ErrorKind {
             ErrorKind::CalibrateInContact { ftrack_line } => write!(
                 f,
                 "CALIBRATE FS while the tool is in contact: FTRACK (line {ftrack_line}) ended on the surface, \
-                 and the sensor must be free during calibration (seed 1 §3); DEPART first"
+                 and the sensor must be free during calibration (Nemec & Zlajpah 1994 §3); DEPART first"
             ),
             ErrorKind::UnknownLocation { location, cell, known } => {
                 write!(f, "location {location} is not taught in cell '{cell}' (it teaches: {})", numbers(known))

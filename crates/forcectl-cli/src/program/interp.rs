@@ -117,7 +117,7 @@ pub struct RunConfig {
     pub approach_limit: f64,
     /// Longest FTRACK, s.
     pub time_limit: f64,
-    /// The loop gain `K_0 = K_f K_se` of the root-locus design (seed 1
+    /// The loop gain `K_0 = K_f K_se` of the root-locus design (Nemec & Zlajpah 1994
     /// eq. 15: the same for every axis).
     pub loop_gain: f64,
     /// The PI zero `ξ` of eq. 9.
@@ -126,9 +126,9 @@ pub struct RunConfig {
     pub normal_stiffness: f64,
     /// Nominal torque stiffness of a torque axis, N m/rad.
     pub torque_stiffness: f64,
-    /// The impact phase's gain scale (seed 2 §5.3), in (0, 1].
+    /// The impact phase's gain scale (Pérez-Ubeda et al. 2020 §5.3), in (0, 1].
     pub impact_gain_scale: f64,
-    /// Contact when the normal force exceeds it, N (seed 2 §5.3: 1 N with
+    /// Contact when the normal force exceeds it, N (Pérez-Ubeda et al. 2020 §5.3: 1 N with
     /// the HEX-EB165; well above the sensor's noise).
     pub contact_threshold: f64,
     /// Contact is lost when the normal force stays below it for three

@@ -1,7 +1,7 @@
 //! Splitting RRL source into tokens, line by line.
 //!
 //! A line is: an optional line label (an unsigned integer, as the numbers in
-//! the margin of seed 1 Fig. 8), then words, numbers and `=` signs separated
+//! the margin of Nemec & Zlajpah 1994 Fig. 8), then words, numbers and `=` signs separated
 //! by blanks, then an optional comment from `*` to the end of the line. A
 //! token is a maximal run of characters that are neither blank nor `=` nor
 //! `*`; it is a *word* if it starts with a letter or `_` (and then holds
@@ -137,7 +137,7 @@ pub(crate) fn lex_line(number: usize, source: &str) -> Result<Line, ProgramError
             end_column = i + 1;
         }
     }
-    // A leading unsigned integer is a line label (seed 1 Fig. 8 numbers its
+    // A leading unsigned integer is a line label (Nemec & Zlajpah 1994 Fig. 8 numbers its
     // lines); a statement never starts with a number.
     if matches!(tokens.first(), Some(Token { kind: TokenKind::Number { integer: true, .. }, .. })) {
         tokens.remove(0);

@@ -5,7 +5,7 @@ use forcectl::validate::Check;
 
 const CHECK: Check = Check::new("AntiAlias");
 
-/// The analog first-order anti-alias filter `a/(s+a)` of seed 1 §2 (a = 50
+/// The analog first-order anti-alias filter `a/(s+a)` of Nemec & Zlajpah 1994 §2 (a = 50
 /// rad/s) on the measured force, integrated with the plant at the fine step.
 ///
 /// It is the analog circuit before the A/D converter, so it runs on the

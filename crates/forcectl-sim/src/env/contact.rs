@@ -1,4 +1,4 @@
-//! Unilateral spring contact, seed 1 eq. 4 made one-sided.
+//! Unilateral spring contact, Nemec & Zlajpah 1994 eq. 4 made one-sided.
 
 use forcectl::ConfigError;
 use forcectl::validate::Check;
@@ -9,13 +9,13 @@ const CHECK: Check = Check::new("Contact");
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactConfig {
     /// `K_se`: sensor and environment stiffness in series, N/rad (> 0;
-    /// seed 1: 350 N/rad).
+    /// Nemec & Zlajpah 1994: 350 N/rad).
     pub stiffness: f64,
     /// `q_c`: contact position in joint coordinates, rad.
     pub position: f64,
 }
 
-/// The environment of seed 1 eq. 4, `F = K_se (q − q_c)`, made unilateral:
+/// The environment of Nemec & Zlajpah 1994 eq. 4, `F = K_se (q − q_c)`, made unilateral:
 ///
 /// ```text
 /// F = K_se · max(0, q − q_c)          (N; q, q_c in rad)

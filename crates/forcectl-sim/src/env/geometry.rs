@@ -3,11 +3,11 @@
 //!
 //! # Geometry
 //!
-//! The tool is a sphere of radius `r` (seed 2 §5.1: "an aluminium probe with
+//! The tool is a sphere of radius `r` (Pérez-Ubeda et al. 2020 §5.1: "an aluminium probe with
 //! a spherical tip"; the polishing tool is modelled the same way, its pad in
 //! series) whose centre is the TCP. The workpiece is a [`Workpiece`]: a
 //! plane (a half-space), a box, or a triangle mesh (an irregular part, e.g.
-//! the deburring workpiece of seed 1 §4). [`SurfaceContact::touch`] asks
+//! the deburring workpiece of Nemec & Zlajpah 1994 §4). [`SurfaceContact::touch`] asks
 //! `parry3d_f64::query::contact` for the signed distance between the ball
 //! and the shape and returns, when they overlap, the penetration depth `δ`
 //! (m, > 0), the unit normal `n` out of the workpiece (pointing into the
@@ -40,18 +40,18 @@
 //!
 //! The stiffness of a sphere pressed into a flat is Hertz's, nonlinear:
 //! `F = (4/3) E* √R δ^{3/2}`, `k = dF/dδ = (6 E*² R F)^{1/3}`. The linear
-//! springs here are that stiffness at the working force of seed 2 (5 N),
+//! springs here are that stiffness at the working force of Pérez-Ubeda et al. 2020 (5 N),
 //! `R = 5 mm`, rounded down for the compliance of the clamping:
 //!
 //! - [`Material::ALUMINIUM`]: aluminium probe on aluminium (`E` = 70 GPa,
 //!   `ν` = 0.33, `E*` = 39 GPa): `k` = 6.1·10⁶ N/m at 5 N; **5·10⁶ N/m**.
-//!   `μ` = 0.6: aluminium on aluminium, dry, seizes easily (seed 2 §6.1.2
+//!   `μ` = 0.6: aluminium on aluminium, dry, seizes easily (Pérez-Ubeda et al. 2020 §6.1.2
 //!   sees "seizing between same materials").
 //! - [`Material::POLYMER`]: aluminium probe on an engineering plastic plate
 //!   (POM/PMMA, `E` ≈ 3 GPa, `ν` = 0.35, `E*` = 3.3 GPa): 1.2·10⁶ N/m at
 //!   5 N; **1·10⁶ N/m**. `μ` = 0.3.
 //! - [`Pad::POLISHING`]: the rubber base and buffing pad of the 130 mm
-//!   polishing tool (seed 2 §5.1): a soft foam layer that compresses about
+//!   polishing tool (Pérez-Ubeda et al. 2020 §5.1): a soft foam layer that compresses about
 //!   0.5 mm under 5 N, **1·10⁴ N/m**, in series with the material, so the
 //!   polishing contact is 100–500 times softer than the probe's.
 //!
@@ -358,7 +358,7 @@ pub fn series(a: f64, b: f64) -> f64 {
     a * b / (a + b)
 }
 
-/// The environment of seed 2's analysis, eq. 5 as printed: a linear,
+/// The environment of Pérez-Ubeda et al.'s analysis, eq. 5 as printed: a linear,
 /// bilateral 6-D spring `f = K_e (x − x_e)`, with `f` the wrench the tool
 /// exerts on it and `x − x_e` the pose error of the TCP from the rest pose
 /// `x_e` ([`pose_error`]: translation, then rotation vector). The wrench on

@@ -1,4 +1,4 @@
-//! The environment: the unilateral contact spring of a single joint (seed 1
+//! The environment: the unilateral contact spring of a single joint (Nemec & Zlajpah 1994
 //! eq. 4), the analog anti-alias filter in front of the force sampler, and
 //! the 3-D contact of the tool with a workpiece ([`geometry`]), a rigid tool
 //! between the flange and the environment ([`tool`]) and the profile of an

@@ -1,4 +1,4 @@
-//! `ElasticArm<N>`: seed 2's lumped elastic-joint arm (eq. 1–2) under the
+//! `ElasticArm<N>`: Pérez-Ubeda et al.'s lumped elastic-joint arm (eq. 1–2) under the
 //! paper's low-speed assumptions (§4).
 //!
 //! # Model
@@ -13,23 +13,23 @@
 //! ```
 //!
 //! - `M_i`: the link inertia, **constant and diagonal**: `diag M(q_work)` of
-//!   the URDF chain at a working pose (seed 2 §4: force tasks run at low
-//!   speed and acceleration; seed 1 eq. 11 makes the same approximation);
+//!   the URDF chain at a working pose (Pérez-Ubeda et al. 2020 §4: force tasks run at low
+//!   speed and acceleration; Nemec & Zlajpah 1994 eq. 11 makes the same approximation);
 //!   `C(q, q̇)` (Coriolis, centrifugal) is neglected for the same reason.
-//! - `G(q)` is absent: the robot controller compensates gravity (seed 2
+//! - `G(q)` is absent: the robot controller compensates gravity (Pérez-Ubeda et al. 2020
 //!   §4, eq. 37, 39, 55, 57 all add `G(q)` to the torque), so gravity and
 //!   its compensation cancel and neither is simulated.
 //! - `B_i`: the rotor inertia through the gear, `reduction² · rotor`
 //!   ([`forcectl_model::ArmParams::motor_inertia`]); `K_i`: joint stiffness
-//!   (seed 2 Table 5 for the UR3: printed N/m, really N m/rad); `D_i`,
+//!   (Pérez-Ubeda et al. 2020 Table 5 for the UR3: printed N/m, really N m/rad); `D_i`,
 //!   `F_q,i`, `F_θ,i`: spring damping and the viscous friction of both sides
 //!   from the parameter file.
 //! - `w = [f; m]`: the wrench that the environment applies **on the tool**
-//!   at the TCP (N, N m; moment about the TCP; base frame). Seed 2 eq. 1
+//!   at the TCP (N, N m; moment about the TCP; base frame). Pérez-Ubeda et al. 2020 eq. 1
 //!   writes `−Jᵀ f` with `f` the force the tool exerts on the environment:
 //!   `w = −f`.
 //!
-//! Two encoders per joint (the UR3 has both, seed 2 §5.1): the link side `q`
+//! Two encoders per joint (the UR3 has both, Pérez-Ubeda et al. 2020 §5.1): the link side `q`
 //! ([`ElasticArm::link_position`]) and the motor side `θ`
 //! ([`ElasticArm::motor_position`]). At rest they differ by the spring
 //! deflection `θ − q = K⁻¹ τ`.
@@ -161,7 +161,7 @@ impl<const N: usize> ElasticArmConfig<N> {
     }
 }
 
-/// Seed 2's elastic-joint arm (see the [module docs](self) for the model and
+/// Pérez-Ubeda et al.'s elastic-joint arm (see the [module docs](self) for the model and
 /// the integrator).
 #[derive(Clone, Debug)]
 pub struct ElasticArm<const N: usize> {

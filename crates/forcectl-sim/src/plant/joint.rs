@@ -1,8 +1,8 @@
-//! `JointPlant`: seed 1's continuous single-joint model (Fig. 1, eq. 5–8).
+//! `JointPlant`: Nemec & Zlajpah's continuous single-joint model (Fig. 1, eq. 5–8).
 //!
 //! # The block diagram, reconstructed from eq. 6–8
 //!
-//! Fig. 1 of seed 1 is not legible in the text; the diagram below is the one
+//! Fig. 1 of Nemec & Zlajpah 1994 is not legible in the text; the diagram below is the one
 //! whose transfer functions are exactly eq. 6–8 (the derivation is in
 //! [`JointParams::velocity_loop_ss`], and the tests check it numerically).
 //! Motor side: angle `θ`, speed `ω = θ̇`; joint side: `q = n θ`.
@@ -55,7 +55,7 @@
 //! make `G1 ≈ 1`, while 15900 makes `G1 ≈ 1 + 11.2 s` (rad/rad, s in 1/s)
 //! up to the position loop's 600 rad/s: `|G1(j·100)|` ≈ 1100, a joint that
 //! runs far ahead of its command whenever the command moves. The model
-//! takes the table as printed; the [design module](crate::design#seed-1s-printed-numbers)
+//! takes the table as printed; the [design module](crate::design#the-printed-numbers-of-nemec--zlajpah-1994)
 //! reports the consequences for the force loop.
 //!
 //! # Integration
@@ -88,7 +88,7 @@ use crate::design::StateSpace;
 
 const CHECK: Check = Check::new("JointPlant");
 
-/// Parameters of seed 1's single-joint model (the parameter table of §2.1,
+/// Parameters of Nemec & Zlajpah's single-joint model (the parameter table of §2.1,
 /// third joint of the RIKO 106). Field names are the symbols of eq. 6–8
 /// after the reading in the [module docs](self).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -119,7 +119,7 @@ pub struct JointParams {
 }
 
 impl JointParams {
-    /// Seed 1's parameter table, read as in the [module docs](self).
+    /// Nemec & Zlajpah's parameter table, read as in the [module docs](self).
     pub const fn seed1() -> Self {
         Self {
             k_p: 1400.0,
@@ -257,7 +257,7 @@ impl JointParams {
 /// Where the joint's position loop runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PositionLoop {
-    /// Analog, continuous (seed 1's design assumption, §2.1): `q_d` from
+    /// Analog, continuous (Nemec & Zlajpah's design assumption, §2.1): `q_d` from
     /// [`JointPlant::command`] is held and the loop acts continuously.
     Analog,
     /// Digital, on the axis CPU: each [`JointPlant::command`] call is one
@@ -278,7 +278,7 @@ pub struct JointPlantConfig {
     pub position_loop: PositionLoop,
 }
 
-/// Seed 1's single joint, integrated at a fine step (see the
+/// Nemec & Zlajpah's single joint, integrated at a fine step (see the
 /// [module docs](self) for the model, the reading of the parameters and the
 /// integrator).
 ///

@@ -1,4 +1,4 @@
-//! `TfPlant`: any discrete transfer function, seed 1's reduced `G(z)` by default.
+//! `TfPlant`: any discrete transfer function, Nemec & Zlajpah's reduced `G(z)` by default.
 
 use forcectl::validate::Check;
 use forcectl::{ConfigError, Rule};
@@ -7,13 +7,13 @@ use crate::design::{DiscreteTf, roots, spectral_radius};
 
 const CHECK: Check = Check::new("TfPlant");
 
-/// Numerator of seed 1's printed reduced `G(z)` (§2.1), ascending powers of
+/// Numerator of Nemec & Zlajpah's printed reduced `G(z)` (§2.1), ascending powers of
 /// `z⁻¹`: `0.0221 z⁻¹ − 0.0180 z⁻² − 0.0029 z⁻³ − 0.00007 z⁻⁴`.
 pub const SEED1_G_NUM: [f64; 5] = [0.0, 0.0221, -0.0180, -0.0029, -0.00007];
-/// Denominator of seed 1's printed reduced `G(z)`:
+/// Denominator of Nemec & Zlajpah's printed reduced `G(z)`:
 /// `1 − 1.4488 z⁻¹ + 0.4738 z⁻² − 0.0005 z⁻³ − 0.00004 z⁻⁴`.
 pub const SEED1_G_DEN: [f64; 5] = [1.0, -1.4488, 0.4738, -0.0005, -0.00004];
-/// Sampling period of seed 1's `G(z)`: `T_s` = 10 ms.
+/// Sampling period of Nemec & Zlajpah's `G(z)`: `T_s` = 10 ms.
 pub const SEED1_G_PERIOD_NS: u64 = 10_000_000;
 
 /// A stable discrete SISO plant `y = G(z) u`,
@@ -32,7 +32,7 @@ pub const SEED1_G_PERIOD_NS: u64 = 10_000_000;
 /// lines, and its states stay of the size of the signals for the
 /// well-damped, low-order plants used here.
 ///
-/// **Seed 1's `G(z)`** ([`TfPlant::seed1`]): the paper (§2.1) gives it as
+/// **Nemec & Zlajpah's `G(z)`** ([`TfPlant::seed1`]): the paper (§2.1) gives it as
 /// "the overall discrete transfer function of the reduced open loop system
 /// with one sample delay in the control loop and first order anti alias
 /// filter for the sampling time T_s = 0.01 s". So it maps the commanded
@@ -45,7 +45,7 @@ pub const SEED1_G_PERIOD_NS: u64 = 10_000_000;
 /// paper reduced a 5th-order model to this 4th-order one by cancelling
 /// non-dominant poles and zeros (its footnote 4). Its DC gain is
 /// `Σb/Σa = 0.00113/0.02446 ≈ 0.046`, not the 1 of `G1(0)`: see
-/// [the design module](crate::design#seed-1s-printed-numbers).
+/// [the design module](crate::design#the-printed-numbers-of-nemec--zlajpah-1994).
 ///
 /// ```
 /// use forcectl_sim::plant::TfPlant;
@@ -111,12 +111,12 @@ impl TfPlant {
         Self::new(&tf.num, &tf.den, tf.period_ns)
     }
 
-    /// Seed 1's printed reduced `G(z)` at `T_s` = 10 ms (see the type docs).
+    /// Nemec & Zlajpah's printed reduced `G(z)` at `T_s` = 10 ms (see the type docs).
     pub fn seed1() -> Self {
         match Self::new(&SEED1_G_NUM, &SEED1_G_DEN, SEED1_G_PERIOD_NS) {
             Ok(p) => p,
             // The constants are stable (largest pole modulus ≈ 0.95); tested.
-            Err(e) => unreachable!("seed 1 G(z) refused: {e}"),
+            Err(e) => unreachable!("Nemec & Zlajpah 1994 G(z) refused: {e}"),
         }
     }
 

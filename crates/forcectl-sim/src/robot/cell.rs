@@ -5,7 +5,7 @@
 //!
 //! 1. The caller has read the state at `t_k` ([`Workcell::arm`],
 //!    [`Workcell::reading`]) and computed a [`Command`] (the outer force loop,
-//!    seed 2 Fig. 1).
+//!    Pérez-Ubeda et al. 2020 Fig. 1).
 //! 2. [`Workcell::period`] runs the motion loop once on the encoders at
 //!    `t_k` and holds its torque over the period.
 //! 3. The plant runs `T/h` fine steps. At every fine step `t`: forward

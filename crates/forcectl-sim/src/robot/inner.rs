@@ -1,4 +1,4 @@
-//! The robot's own motion loop (seed 2 §4, Fig. 1–2), which the force
+//! The robot's own motion loop (Pérez-Ubeda et al. 2020 §4, Fig. 1–2), which the force
 //! controller cannot change: it only sends it commands.
 //!
 //! # The six loops
@@ -19,7 +19,7 @@
 //! Gains are diagonal (per Cartesian axis or per joint). `G(q)` of the
 //! printed laws is absent because the [arm](crate::plant::ElasticArm) is
 //! simulated without gravity (the two cancel). The position laws carry a
-//! damping term — seed 2 §4.2.1 calls the motion control "PV": it vanishes at
+//! damping term — Pérez-Ubeda et al. 2020 §4.2.1 calls the motion control "PV": it vanishes at
 //! rest and so leaves every steady state of Tables 2–4 unchanged, and the
 //! loop is not stable without it.
 //!
@@ -31,7 +31,7 @@
 //!   `J⁻ᵀ K_pq J⁻¹ Δx_d`) whatever the environment, which is eq. 47–48.
 //!   An increment accumulated on the previous *target* would integrate the
 //!   command instead and give zero steady-state error with any outer law,
-//!   which is not what seed 2 derives or observes.
+//!   which is not what Pérez-Ubeda et al. 2020 derives or observes.
 //! - **Velocity**: a P velocity loop without integrator (eq. 55, 57): at rest
 //!   against a surface it pushes with `K_pẋ ẋ_d` (eq. 56, 58; eq. 33–36).
 //!
@@ -42,7 +42,7 @@
 //! # Encoder
 //!
 //! [`Encoder::Link`] feeds back the link positions (the UR3's optical
-//! encoders, seed 2 §5.1): at rest the active stiffness alone sets the
+//! encoders, Pérez-Ubeda et al. 2020 §5.1): at rest the active stiffness alone sets the
 //! deflection (eq. 23–24). [`Encoder::Motor`] feeds back the motor positions:
 //! the joint springs then act in series with the loop (eq. 17–20).
 //!
@@ -61,7 +61,7 @@ use crate::plant::ArmPlant;
 
 const CHECK: Check = Check::new("InnerLoop");
 
-/// What the robot's motion loop takes as command (seed 2 Fig. 1).
+/// What the robot's motion loop takes as command (Pérez-Ubeda et al. 2020 Fig. 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
     /// Absolute Cartesian position (Fig. 1a, §4.2).
@@ -72,7 +72,7 @@ pub enum Mode {
     Velocity,
 }
 
-/// How the Cartesian error reaches the joints (seed 2 Fig. 2).
+/// How the Cartesian error reaches the joints (Pérez-Ubeda et al. 2020 Fig. 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mapping {
     /// The error is mapped to joint errors by `J⁻¹` and controlled with
@@ -83,7 +83,7 @@ pub enum Mapping {
     JacobianTranspose,
 }
 
-/// Which encoders the loop feeds back (seed 2 §4.1).
+/// Which encoders the loop feeds back (Pérez-Ubeda et al. 2020 §4.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Encoder {
     /// Link side, `q` (after the joint spring).
@@ -138,7 +138,7 @@ impl InnerLoopConfig<6> {
     ///   shoulder, 0.06–0.07 kg m² on the wrist) that is 13–21 rad/s; `K_dq`
     ///   for `ζ` ≈ 0.9 on each joint: `2 · 0.9 · √(K_pq (M + B))`.
     ///   Then `K̃_px = J⁻ᵀ K_pq J⁻¹ = α K_x` (eq. 12): it follows the joint
-    ///   stiffness map along a stroke, as seed 2 Fig. 7 assumes.
+    ///   stiffness map along a stroke, as Pérez-Ubeda et al. 2020 Fig. 7 assumes.
     /// - Jacobian transpose, position: `K_px` = 1000 N/m and 10 N m/rad,
     ///   `K_dx` = 40 N s/m and 1 N m s/rad. The Cartesian inertia the gains
     ///   act on is strongly coupled at the tool-down pose (7–19 kg in
@@ -185,7 +185,7 @@ impl InnerLoopConfig<6> {
     /// The active stiffness (position modes) or active damping (velocity
     /// mode) the loop presents at the tool at joint position `q`, as a 6×6
     /// matrix: `diag(cartesian_gain)` for the Jacobian transpose,
-    /// `J⁻ᵀ diag(joint_gain) J⁻¹` (seed 2's `K̃_px`, eq. 40, 48, 58) for the
+    /// `J⁻ᵀ diag(joint_gain) J⁻¹` (Pérez-Ubeda et al.'s `K̃_px`, eq. 40, 48, 58) for the
     /// Jacobian inverse. `None` where `J` (6×6 only) is singular.
     pub fn active_matrix(&self, chain: &Chain<f64, 6>, q: &SVector<f64, 6>) -> Option<SMatrix<f64, 6, 6>> {
         match self.mapping {
@@ -198,7 +198,7 @@ impl InnerLoopConfig<6> {
     }
 }
 
-/// The UR3 CB3's controller period: 8 ms (seed 2 §5.1), ns.
+/// The UR3 CB3's controller period: 8 ms (Pérez-Ubeda et al. 2020 §5.1), ns.
 pub const UR3_PERIOD_NS: u64 = 8_000_000;
 
 /// `K_px` of [`InnerLoopConfig::ur3`]'s Jacobian-transpose position loops:

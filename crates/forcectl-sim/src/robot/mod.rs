@@ -1,9 +1,9 @@
 //! The robot's side of the controller split: its own motion loop, which the
-//! force controller only sends commands to (seed 2 §3–4), and the work cell
+//! force controller only sends commands to (Pérez-Ubeda et al. 2020 §3–4), and the work cell
 //! that runs it on the elastic arm against the workpiece.
 //!
 //! - [`InnerLoop`]: absolute position, incremental position or velocity
-//!   commands, each by Jacobian inverse or Jacobian transpose (seed 2
+//!   commands, each by Jacobian inverse or Jacobian transpose (Pérez-Ubeda et al. 2020
 //!   Fig. 1–2, eq. 37, 39, 55, 57), at the robot's period;
 //! - [`Workcell`]: arm + motion loop + force sensor + environment, one robot
 //!   period at a time;

@@ -5,13 +5,13 @@
 
 use forcectl_model::{Arm, ModelError, ModelText, arm_from_str};
 
-/// `models/ur3.urdf`: seed 2's UR3 (kinematics and inertias).
+/// `models/ur3.urdf`: Pérez-Ubeda et al.'s UR3 (kinematics and inertias).
 pub const UR3_URDF: ModelText<'static> =
     ModelText { file: "models/ur3.urdf", text: include_str!("../../../../models/ur3.urdf") };
-/// `models/ur3.toml`: its joint stiffness, damping and drives (seed 2 Table 5).
+/// `models/ur3.toml`: its joint stiffness, damping and drives (Pérez-Ubeda et al. 2020 Table 5).
 pub const UR3_PARAMS: ModelText<'static> =
     ModelText { file: "models/ur3.toml", text: include_str!("../../../../models/ur3.toml") };
-/// `models/riko106.urdf`: seed 1's RIKO 106 deburring arm.
+/// `models/riko106.urdf`: Nemec & Zlajpah's RIKO 106 deburring arm.
 pub const RIKO106_URDF: ModelText<'static> =
     ModelText { file: "models/riko106.urdf", text: include_str!("../../../../models/riko106.urdf") };
 /// `models/riko106.toml`: its joint parameters.

@@ -1,4 +1,4 @@
-//! The UR3 of seed 2 §5 as the simulator uses it: the model files, the
+//! The UR3 of Pérez-Ubeda et al. 2020 §5 as the simulator uses it: the model files, the
 //! tool-down polishing pose and its inverse kinematics.
 
 use std::f64::consts::PI;

@@ -1,12 +1,12 @@
 //! Fixed or adaptive force gain on one joint whose contact stiffness changes
-//! (seed 1 §2.3, Fig. 5–6): the engine that the stiffness experiments of
+//! (Nemec & Zlajpah 1994 §2.3, Fig. 5–6): the engine that the stiffness experiments of
 //! [`stiffness`](super::stiffness) run.
 //!
 //! The controller is the core's composed main tick, [`ForceController`]
 //! (conditioning → FSEL routing → law → eq. 1 combination → guard), with
-//! either a plain [`IncrementalPi`] (seed 1 eq. 9, the fixed gain) or the
+//! either a plain [`IncrementalPi`] (Nemec & Zlajpah 1994 eq. 9, the fixed gain) or the
 //! same law behind [`Adaptive`] (RLS stiffness estimate and `K_f = K_0 /
-//! K̂_se`, seed 1 eq. 16–18). The plant is seed 1's printed `G(z)` at 10 ms
+//! K̂_se`, Nemec & Zlajpah 1994 eq. 16–18). The plant is Nemec & Zlajpah's printed `G(z)` at 10 ms
 //! ([`StepPlant::Tf`]) or the joint model under the split timing
 //! ([`StepPlant::Joint`]: scheduler, the core's [`AxisLink`], the
 //! unilateral contact and the analog anti-alias filter at the fine step),
@@ -33,10 +33,10 @@ use crate::trace::Trace;
 
 const CHECK: Check = Check::new("AdaptiveScenario");
 
-/// Seed 1's nominal sensor + environment stiffness, N/rad (§2.1 table).
+/// Nemec & Zlajpah's nominal sensor + environment stiffness, N/rad (§2.1 table).
 pub const NOMINAL_STIFFNESS: f64 = 350.0;
 
-/// The two seed-1 plants the stiffness experiments run on.
+/// The two Nemec & Zlajpah 1994 plants the stiffness experiments run on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Seed1Plant {
     /// The printed reduced `G(z)` of §2.1 at 10 ms ([`TfPlant::seed1`]).
@@ -45,7 +45,7 @@ pub enum Seed1Plant {
     /// ([`SplitJoint::seed1`]) with the tracking feed-forward `K_t/n`
     /// ([`JointParams::ideal_feedforward`]) instead of the table's 15900,
     /// with which the loop is unstable above 6e-6 rad/N (see the
-    /// [design module](crate::design#seed-1s-printed-numbers)).
+    /// [design module](crate::design#the-printed-numbers-of-nemec--zlajpah-1994)).
     Joint,
 }
 
@@ -61,7 +61,7 @@ impl Seed1Plant {
         }
     }
 
-    /// The joint parameters of [`Seed1Plant::Joint`]: seed 1's table with
+    /// The joint parameters of [`Seed1Plant::Joint`]: Nemec & Zlajpah's table with
     /// `K_ff = K_t/n`.
     pub fn joint_params() -> JointParams {
         let p = JointParams::seed1();
@@ -101,7 +101,7 @@ pub fn design_tf(plant: &StepPlant, k_se: f64) -> Result<DiscreteTf, ConfigError
 /// The root-locus design of the force loop at the nominal stiffness: the PI
 /// zero `ξ`, the gain `K_f` at which the dominant pair has damping `ζ`, and
 /// the reference loop gain `K_0 = K_f K_se,nominal` of the adaptive law
-/// (seed 1 eq. 17: "Note that sensor-environment stiffness is included in
+/// (Nemec & Zlajpah 1994 eq. 17: "Note that sensor-environment stiffness is included in
 /// `K_0`").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoopDesign {
@@ -141,7 +141,7 @@ pub enum GainMode {
     /// A plain [`IncrementalPi`] at the design gain.
     Fixed,
     /// The same law behind [`Adaptive`], armed from the start (the sensor
-    /// was calibrated out of contact before the run: seed 1 §3,
+    /// was calibrated out of contact before the run: Nemec & Zlajpah 1994 §3,
     /// "Calibration activates also adaptation procedure").
     Adaptive,
 }

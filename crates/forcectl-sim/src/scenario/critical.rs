@@ -1,12 +1,12 @@
 //! The root-locus design checked in the time domain: the force step of
 //! [`run_step`] at a fixed gain just below and above the computed critical
-//! gain (seed 1 §2.1, Fig. 2).
+//! gain (Nemec & Zlajpah 1994 §2.1, Fig. 2).
 
 use super::adaptive::{NOMINAL_STIFFNESS, Seed1Plant, design_tf};
 use super::step::{StepResult, StepScenario, run_step};
 use crate::design::{DesignError, ForceLoop, GainSearch};
 
-/// Force reference of the check, N (the deburring force of seed 1 §4).
+/// Force reference of the check, N (the deburring force of Nemec & Zlajpah 1994 §4).
 pub const FORCE: f64 = 70.0;
 /// Duration of the check, ns.
 pub const DURATION_NS: u64 = 4_000_000_000;

@@ -1,7 +1,7 @@
-//! Seed 1 §4: deburring an irregular workpiece with the RIKO-like arm —
+//! Nemec & Zlajpah 1994 §4: deburring an irregular workpiece with the RIKO-like arm —
 //! the work cell, its split controller and the numbers Fig. 9 is judged by.
 //!
-//! # The task (seed 1 §4, Fig. 8)
+//! # The task (Nemec & Zlajpah 1994 §4, Fig. 8)
 //!
 //! "The task of the robot was to apply constant force 70 N in the orthogonal
 //! direction of the free movement of the robot and to maintain zero torque at
@@ -13,28 +13,28 @@
 //! # The cell
 //!
 //! - **Arm**: `models/riko106.*` as an [`ElasticArm`] (diagonal constant
-//!   inertia at the working pose, seed 1 eq. 11; stiff gear springs; motor
+//!   inertia at the working pose, Nemec & Zlajpah 1994 eq. 11; stiff gear springs; motor
 //!   inertias through gears of 60–120). The chain's TCP is the flange, where
 //!   the wrist sensor sits.
 //! - **Tool** ([`ToolOnFlange`]): Fig. 8's `TCP 1 = 0 350 0 0 0 0`, a rigid
 //!   tool 350 mm along the flange's y axis ending in a ball of radius
 //!   [`TOOL_RADIUS`]; the tool presses along its own +y.
-//! - **Split controller** ([`SplitArm`], seed 1 §3 and Fig. 7): the main CPU
+//! - **Split controller** ([`SplitArm`], Nemec & Zlajpah 1994 §3 and Fig. 7): the main CPU
 //!   every 10 ms hands a flange pose to the robot's kinematic transformation
-//!   (seed 1 eq. 3: inverse kinematics into joint set-points), which passes
+//!   (Nemec & Zlajpah 1994 eq. 3: inverse kinematics into joint set-points), which passes
 //!   through the core's [`AxisLink`](forcectl::timing::AxisLink) (one main tick of exchange delay and the
 //!   cubic interpolation: 20 ms of loop delay) to the axis CPU every 1.6 ms.
 //!   The axis CPU's position loop is the simulator's Jacobian-inverse
 //!   absolute-position loop on the motor encoders, fed the pose of the
 //!   interpolated joint set-point; for the small errors of a tracking loop it
 //!   is the joint PD `τ = K_p (q_d − θ) − K_d θ̇`. The gains give every joint
-//!   the same closed-loop dynamics (seed 1 §2.2's assumption before eq. 15):
+//!   the same closed-loop dynamics (Nemec & Zlajpah 1994 §2.2's assumption before eq. 15):
 //!   [`RikoServo`].
 //! - **Wrist sensor**: the simulator's [`ForceSensor`] at the flange
 //!   (sampling, noise, resolution, cross-coupling, the tool's weight;
 //!   [`wrist_sensor`]), read through three A/D channels ([`WRIST_WIRING`]).
 //!   Its compliance is modelled as a spring in series with the contact
-//!   ([`WRIST_COMPLIANCE`], a [`Pad`]): seed 1's force loop is designed for a
+//!   ([`WRIST_COMPLIANCE`], a [`Pad`]): Nemec & Zlajpah's force loop is designed for a
 //!   sensor plus environment of a few N/mm (§2.3: "actual environment
 //!   stiffness was 4 N/mm"), not for a rigid sensor ("the proposed control
 //!   scheme will not work with sensors with high stiffness", §5).
@@ -68,22 +68,22 @@ use crate::sensor::{ForceSensor, ForceSensorConfig};
 
 const CHECK: Check = Check::new("DeburrCell");
 
-/// Seed 1 §4: the force held normal to the edge, N.
+/// Nemec & Zlajpah 1994 §4: the force held normal to the edge, N.
 pub const DEBURR_FORCE: f64 = 70.0;
-/// Seed 1 §4: the speed along the edge, m/s.
+/// Nemec & Zlajpah 1994 §4: the speed along the edge, m/s.
 pub const DEBURR_SPEED: f64 = 0.010;
-/// Seed 1 Fig. 8: `FSEL 0 1 0 0 2 3`.
+/// Nemec & Zlajpah 1994 Fig. 8: `FSEL 0 1 0 0 2 3`.
 pub const DEBURR_FSEL: [i8; 6] = [0, 1, 0, 0, 2, 3];
-/// Seed 1 Fig. 8: `TCP 1 = 0 350 0 0 0 0`, the tool's length along the
+/// Nemec & Zlajpah 1994 Fig. 8: `TCP 1 = 0 350 0 0 0 0`, the tool's length along the
 /// flange's y axis, m.
 pub const TOOL_LENGTH: f64 = 0.350;
 /// Radius of the tool's ball end, m (ASSUMED).
 pub const TOOL_RADIUS: f64 = 0.020;
-/// Channels of seed 1's three-dimensional wrist sensor.
+/// Channels of Nemec & Zlajpah's three-dimensional wrist sensor.
 pub const WRIST_CHANNELS: usize = 3;
 
-/// The compliance of seed 1's wrist sensor, in series with the contact:
-/// 10 N/mm (ASSUMED; seed 1 §2.3 simulates 4 N/mm, and a sensor of this kind
+/// The compliance of Nemec & Zlajpah's wrist sensor, in series with the contact:
+/// 10 N/mm (ASSUMED; Nemec & Zlajpah 1994 §2.3 simulates 4 N/mm, and a sensor of this kind
 /// deflects millimetres under its rated load: 7 mm at 70 N here). Damping
 /// 20 N s/m, a few % of critical against the tool.
 pub const WRIST_COMPLIANCE: Pad = Pad { stiffness: 1.0e4, damping: 20.0 };
@@ -109,8 +109,8 @@ pub fn wrist_wiring() -> SMatrix<f64, WRIST_CHANNELS, 6> {
     SMatrix::from_fn(|r, c| WRIST_WIRING[r][c])
 }
 
-/// Seed 1's wrist sensor as the simulator models it (every number ASSUMED;
-/// seed 1 §4 only says the signals chatter "mainly by poor resolution,
+/// Nemec & Zlajpah's wrist sensor as the simulator models it (every number ASSUMED;
+/// Nemec & Zlajpah 1994 §4 only says the signals chatter "mainly by poor resolution,
 /// cross-coupling and noise of the sensor"): 1 kHz, noise 0.4 N and
 /// 0.02 N m (1 σ), resolution 0.5 N and 0.05 N m, 3 % coupling of the lateral
 /// forces into the normal force and 2 mm of lever of the normal force into
@@ -144,7 +144,7 @@ pub fn riko_arm() -> Result<Arm<6>, ModelError> {
 // ---------------------------------------------------------------------------
 // The deburring cell.
 
-/// Configuration of the deburring cell (defaults: seed 1 §4 as described in
+/// Configuration of the deburring cell (defaults: Nemec & Zlajpah 1994 §4 as described in
 /// the [module docs](self)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeburrConfig {
@@ -159,7 +159,7 @@ pub struct DeburrConfig {
     pub sensor: ForceSensorConfig,
     /// The axis CPU's servo.
     pub servo: RikoServo,
-    /// The split timing (seed 1 §3 by default).
+    /// The split timing (Nemec & Zlajpah 1994 §3 by default).
     pub timing: TimingConfig,
     /// Fine plant step, ns (divides the axis period).
     pub plant_step_ns: u64,

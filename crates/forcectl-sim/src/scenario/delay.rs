@@ -1,7 +1,7 @@
-//! The effective force-loop delay of the split timing (seed 1 §3), measured
+//! The effective force-loop delay of the split timing (Nemec & Zlajpah 1994 §3), measured
 //! on the core's [`AxisLink`] under the [scheduler](crate::scheduler).
 //!
-//! Seed 1: "Due to the interpolation algorithm and data exchange between the
+//! Nemec & Zlajpah 1994: "Due to the interpolation algorithm and data exchange between the
 //! main and the axis CPU a delay of 0.02 s appears in the force feedback
 //! loop." Two measurements, both at the axis CPU's own ticks:
 //!

@@ -1,10 +1,10 @@
-//! Fault injection: seed 1's adaptive single joint pressing at 60 N while
+//! Fault injection: Nemec & Zlajpah's adaptive single joint pressing at 60 N while
 //! one thing goes wrong — the sensor, the contact, the exchange between the
 //! two CPUs, or the main loop's timing.
 //!
 //! # The run
 //!
-//! Every fault runs on [`run_adaptive_with`]: seed 1's joint under the split
+//! Every fault runs on [`run_adaptive_with`]: Nemec & Zlajpah's joint under the split
 //! timing ([`Seed1Plant::Joint`]: 10 ms main CPU, 1.6 ms axis CPU, 20 ms loop
 //! delay, the analog anti-alias filter), the core's [`ForceController`] with
 //! `Adaptive<IncrementalPi>` at the design of the stiffness experiments
@@ -17,7 +17,7 @@
 //! | guard force stop | [`MAX_FORCE`] = 90 N = 1.5 F_d | above the working force with the transients of every fault below it |
 //! | guard speed, law rate | [`MAX_SPEED`] = 0.5 rad/s | the rise 0 → 60 N is rate limited (no overshoot: the peak is 60.00 N) |
 //! | axis CPU speed | [`MAX_SPEED`] on the interpolated set-point | the cubic interpolation alone overshoots a ramp from rest by 4/3 |
-//! | sensor range | [`SENSOR_RANGE`] = 200 N | seed 2's HEX-EB165 |
+//! | sensor range | [`SENSOR_RANGE`] = 200 N | Pérez-Ubeda et al.'s HEX-EB165 |
 //!
 //! The main loop around the controller (the part a firmware writes) is the
 //! run's supervisor: it steps the controller with the sensor's sequence
@@ -27,7 +27,7 @@
 //! clears a latched force stop after [`CLEAR_AFTER_TICKS`] good readings
 //! within the limit and engages the law on the held command (bumpless), and
 //! in the hold cross-checks the sensor against the motor-side force estimate
-//! ([`CrossCheck`]: seed 1's joint holds the contact force with its velocity
+//! ([`CrossCheck`]: Nemec & Zlajpah's joint holds the contact force with its velocity
 //! loop's integrator, `F = K_i K_vi z / (n R)`).
 //!
 //! # The faults, their detection and the response
@@ -90,7 +90,7 @@ pub const FORCE: f64 = 60.0;
 pub const MAX_FORCE: f64 = 1.5 * FORCE;
 /// The guard's speed limit and the law's rate limit, rad/s.
 pub const MAX_SPEED: f64 = 0.5;
-/// The conditioner's measuring range, N (the rated range of seed 2's
+/// The conditioner's measuring range, N (the rated range of Pérez-Ubeda et al.'s
 /// HEX-EB165).
 pub const SENSOR_RANGE: f64 = 200.0;
 /// The main period `T_m`, ns.
@@ -401,7 +401,7 @@ impl Injector {
     }
 }
 
-/// Seed 1's joint: the contact force that the velocity loop's integrator
+/// Nemec & Zlajpah's joint: the contact force that the velocity loop's integrator
 /// holds, `F = K_i K_vi z / (n R)` (exact at rest; see
 /// [`JointPlant::reset`](crate::plant::JointPlant::reset)).
 fn motor_side_force(state: [f64; 3]) -> f64 {
@@ -577,7 +577,7 @@ impl Perturbation for Injector {
     }
 }
 
-/// The design the fault runs use: seed 1's joint under the split timing,
+/// The design the fault runs use: Nemec & Zlajpah's joint under the split timing,
 /// `ξ` = [`XI`], `K_f` for ζ = 0.5 (two root-locus gain searches).
 pub fn experiment() -> Result<Experiment, DesignError> {
     Experiment::new(Seed1Plant::Joint, XI)

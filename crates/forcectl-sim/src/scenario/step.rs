@@ -1,4 +1,4 @@
-//! Force step response of the incremental PI (seed 1 eq. 9) on one joint.
+//! Force step response of the incremental PI (Nemec & Zlajpah 1994 eq. 9) on one joint.
 
 use forcectl::law::{IncrementalPi, IncrementalPiConfig, OutputLimits};
 use forcectl::timing::{AxisLink, AxisLinkConfig, SetPoint};
@@ -17,7 +17,7 @@ const CHECK: Check = Check::new("StepScenario");
 /// Capacity of the main → axis exchange (set-points in flight).
 pub const EXCHANGE_CAPACITY: usize = 8;
 
-/// The joint under the split timing of seed 1 §3.
+/// The joint under the split timing of Nemec & Zlajpah 1994 §3.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SplitJoint {
     /// The joint model.
@@ -25,15 +25,15 @@ pub struct SplitJoint {
     /// Fine plant step, ns (divides both CPU periods; e.g. 100 µs).
     pub plant_step_ns: u64,
     /// Main and axis periods, exchange delay, knot velocities of the axis
-    /// interpolator (seed 1: 10 ms, 1.6 ms, one main tick, i.e. 20 ms of loop
+    /// interpolator (Nemec & Zlajpah 1994: 10 ms, 1.6 ms, one main tick, i.e. 20 ms of loop
     /// delay).
     pub link: AxisLinkConfig,
-    /// Pole of the analog anti-alias filter on the force, rad/s (seed 1: 50).
+    /// Pole of the analog anti-alias filter on the force, rad/s (Nemec & Zlajpah 1994: 50).
     pub antialias_pole: f64,
 }
 
 impl SplitJoint {
-    /// Seed 1's joint, 100 µs plant step, the default split timing, a = 50 rad/s.
+    /// Nemec & Zlajpah's joint, 100 µs plant step, the default split timing, a = 50 rad/s.
     pub fn seed1() -> Self {
         Self {
             params: JointParams::seed1(),
@@ -49,7 +49,7 @@ impl SplitJoint {
 pub enum StepPlant {
     /// A strictly proper discrete plant at the force loop's period (its
     /// period is the main period), from `q_d` to the filtered joint position:
-    /// seed 1's `G(z)` already contains the anti-alias filter and the
+    /// Nemec & Zlajpah's `G(z)` already contains the anti-alias filter and the
     /// sample of delay. The contact acts on its output:
     /// `F = K_se max(0, y − q_c)` — exact in contact; on leaving contact it
     /// clips the filtered position rather than filtering the clipped force,
@@ -74,11 +74,11 @@ pub enum StepPlant {
 pub struct StepScenario {
     /// The plant.
     pub plant: StepPlant,
-    /// `K_se`, N/rad (seed 1: 350).
+    /// `K_se`, N/rad (Nemec & Zlajpah 1994: 350).
     pub stiffness: f64,
-    /// `K_f`, rad/N (seed 1: 0.06).
+    /// `K_f`, rad/N (Nemec & Zlajpah 1994: 0.06).
     pub gain: f64,
-    /// `ξ` (seed 1: 0.997).
+    /// `ξ` (Nemec & Zlajpah 1994: 0.997).
     pub xi: f64,
     /// Force reference `F_d` after the step, N (> 0: the contact only pushes).
     pub force_ref: f64,
@@ -93,7 +93,7 @@ pub struct StepScenario {
 }
 
 impl StepScenario {
-    /// Seed 1's design point on its printed `G(z)`: K_se = 350 N/rad,
+    /// Nemec & Zlajpah's design point on its printed `G(z)`: K_se = 350 N/rad,
     /// K_f = 0.06 rad/N, ξ = 0.997, a 70 N step (the deburring force of
     /// §4), 3 s, ±2 % band. The limits (±100 rad, ±10⁴ rad/s) are wide
     /// enough never to act: with the printed `G(z)`'s DC gain of 0.046, 70 N

@@ -1,4 +1,4 @@
-//! The stiffness experiments of seed 1 §2.3 (Fig. 5–6): fixed against
+//! The stiffness experiments of Nemec & Zlajpah 1994 §2.3 (Fig. 5–6): fixed against
 //! adaptive gain when the contact stiffness rises, falls, or is anything
 //! from 0.1 to 10 times the nominal one.
 //!
@@ -22,11 +22,11 @@
 //!
 //! [`Experiment::new`]: `ξ` = [`XI`] (0.8) and `K_f` for ζ = [`ZETA`] (0.5) on the
 //! nominal loop of each plant, from the root-locus tools; `K_0 = K_f · 350`.
-//! Seed 1's ξ = 0.997 leaves a slow integral mode (τ ≈ 6.8 s on the printed
+//! Nemec & Zlajpah's ξ = 0.997 leaves a slow integral mode (τ ≈ 6.8 s on the printed
 //! `G(z)`) that makes "within 5 % in 1 s" impossible for any gain; 0.8 puts
 //! it at τ ≈ 60 ms (printed) and 90 ms (joint) and keeps the ratio of
 //! critical to design gain near the paper's 2.2 (2.18 on the printed `G(z)`;
-//! REPRODUCTION.md, seed 1 §2.3, says why not 0.9).
+//! REPRODUCTION.md, Nemec & Zlajpah 1994 §2.3, says why not 0.9).
 //!
 //! The estimator ([`estimator_config`]): the state-variable filter of eq. 16
 //! with `b` = 50 ms, RLS with the variable forgetting factor of Fortescue et
@@ -45,7 +45,7 @@ use super::adaptive::{
 use crate::design::{C64, DesignError, ForceLoop, spectral_radius};
 use crate::metrics::StepMetrics;
 
-/// PI zero `ξ` of the experiments (seed 1 prints 0.997; see the module docs).
+/// PI zero `ξ` of the experiments (Nemec & Zlajpah 1994 prints 0.997; see the module docs).
 pub const XI: f64 = 0.8;
 /// Damping ratio of the dominant pair the design gain is chosen for.
 pub const ZETA: f64 = 0.5;

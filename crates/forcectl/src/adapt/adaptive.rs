@@ -1,4 +1,4 @@
-//! A force law with the adaptive gain of seed 1 §2.3 in front of it.
+//! A force law with the adaptive gain of Nemec & Zlajpah 1994 §2.3 in front of it.
 
 use nalgebra::SVector;
 
@@ -7,14 +7,14 @@ use crate::Scalar;
 use crate::error::ConfigError;
 use crate::law::{AdaptableGain, ForceLaw, LawInput, ScaledLaw};
 
-/// The direct model-reference adaptive force law of seed 1 §2.3: every main
+/// The direct model-reference adaptive force law of Nemec & Zlajpah 1994 §2.3: every main
 /// tick the [`StiffnessEstimator`] updates `K̂_se` from the filtered
 /// derivatives of the force and the position (eq. 16), the
 /// [`AdaptiveGain`] turns it into `K_f = K_0 / K̂_se` (eq. 17–18), and the
 /// wrapped law `L` runs with that loop gain ([`AdaptableGain`]: `K_f` of the
-/// incremental PI of eq. 9, or `K_p` of a seed 2 Table 1 law).
+/// incremental PI of eq. 9, or `K_p` of a Pérez-Ubeda et al. 2020 Table 1 law).
 ///
-/// The estimator starts disarmed, as seed 1 §3 has it ("Calibration
+/// The estimator starts disarmed, as Nemec & Zlajpah 1994 §3 has it ("Calibration
 /// activates also adaptation procedure"): call [`Adaptive::arm`] once the
 /// sensor is calibrated. Until the estimator has data the law runs at the
 /// adaptive gain's `initial_gain`.

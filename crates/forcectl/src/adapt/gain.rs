@@ -1,4 +1,4 @@
-//! The direct model-reference adaptive gain `K_f = K_0 / K̂_se` (seed 1
+//! The direct model-reference adaptive gain `K_f = K_0 / K̂_se` (Nemec & Zlajpah 1994
 //! eq. 17–18).
 
 use nalgebra::SVector;
@@ -15,7 +15,7 @@ const CHECK: Check = Check::new("AdaptiveGain");
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AdaptiveGainConfig<T: Scalar, const N: usize> {
     /// The reference loop gain `K_0 = K_f,design · K_se,nominal` per axis,
-    /// `> 0`, from the root-locus design of the nominal plant (seed 1 §2.1:
+    /// `> 0`, from the root-locus design of the nominal plant (Nemec & Zlajpah 1994 §2.1:
     /// 0.06 rad/N at ζ = 0.5 with 350 N/rad gives `K_0 = 21`).
     pub k0: SVector<T, N>,
     /// Lower clamp of `K_f`, `> 0`.
@@ -28,7 +28,7 @@ pub struct AdaptiveGainConfig<T: Scalar, const N: usize> {
     pub initial_gain: SVector<T, N>,
 }
 
-/// The direct model-reference adaptive law of seed 1 eq. 17–18: the
+/// The direct model-reference adaptive law of Nemec & Zlajpah 1994 eq. 17–18: the
 /// reference model `F_m = Ĝ K_0 x` and the plant `F = Ĝ K_f K_se x` agree
 /// when `K_f K_se = K_0`, so per axis (certainty equivalence on the
 /// [`StiffnessEstimator`](super::StiffnessEstimator)'s `K̂_se`)
@@ -39,7 +39,7 @@ pub struct AdaptiveGainConfig<T: Scalar, const N: usize> {
 ///
 /// and `initial_gain` while the axis has no data, or if the estimate is not
 /// a finite positive number. The output is the gain vector to hand every
-/// main tick to the force law (the incremental PI of seed 1 eq. 9).
+/// main tick to the force law (the incremental PI of Nemec & Zlajpah 1994 eq. 9).
 ///
 /// ```
 /// use forcectl::adapt::{AdaptiveGain, AdaptiveGainConfig};

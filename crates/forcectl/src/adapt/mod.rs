@@ -1,9 +1,9 @@
-//! Adaptation to the sensor and environment stiffness (seed 1 §2.3).
+//! Adaptation to the sensor and environment stiffness (Nemec & Zlajpah 1994 §2.3).
 //!
 //! The force loop's gain is multiplied by the unknown stiffness `K_se` of the
-//! sensor and the environment (seed 1 eq. 4, `F = K_se (x - x_c)`): a stiffer
-//! contact than expected makes the loop bounce into a limit cycle (seed 1
-//! Fig. 5), a softer one makes it sluggish. Seed 1 proposes a direct
+//! sensor and the environment (Nemec & Zlajpah 1994 eq. 4, `F = K_se (x - x_c)`): a stiffer
+//! contact than expected makes the loop bounce into a limit cycle (Nemec & Zlajpah 1994
+//! Fig. 5), a softer one makes it sluggish. Nemec & Zlajpah 1994 proposes a direct
 //! model-reference adaptive gain: the reference model `F_m = Ĝ K_0 x`
 //! (eq. 17) has the loop gain `K_0` chosen by root locus on the nominal plant
 //! (stiffness included); the plant with the adaptive gain is
@@ -24,11 +24,11 @@
 //!    one; the same linear filter on both sides keeps the relation,
 //!    `dF_f = K_se dx_f`. A scalar recursive least-squares estimator per axis
 //!    with forgetting (constant, or variable after Fortescue, Kershenbaum &
-//!    Ydstie 1981, seed 1 ref. \[3\]) fits `K_se`.
+//!    Ydstie 1981, Nemec & Zlajpah 1994 ref. \[3\]) fits `K_se`.
 //! 2. [`AdaptiveGain`]: `K_f = K_0 / K̂_se` per axis, clamped, handed every
-//!    main tick to the force law's gain (the incremental PI of seed 1 eq. 9).
+//!    main tick to the force law's gain (the incremental PI of Nemec & Zlajpah 1994 eq. 9).
 //!
-//! Adaptation starts when the sensor has been calibrated: seed 1 §3,
+//! Adaptation starts when the sensor has been calibrated: Nemec & Zlajpah 1994 §3,
 //! "Calibration activates also adaptation procedure" (RRL `CALIBRATE FS`).
 //! The estimator starts disarmed; [`StiffnessEstimator::arm`] is the hook the
 //! calibration calls once it has succeeded.

@@ -1,5 +1,5 @@
 //! Recursive least-squares estimate of the sensor + environment stiffness
-//! from filtered derivatives (seed 1 §2.3, eq. 16).
+//! from filtered derivatives (Nemec & Zlajpah 1994 §2.3, eq. 16).
 
 use nalgebra::{SVector, Vector2};
 
@@ -22,7 +22,7 @@ pub enum Forgetting<T: Scalar, const N: usize> {
     },
     /// The variable forgetting factor of Fortescue, Kershenbaum & Ydstie,
     /// "Implementation of self-tuning regulators with variable forgetting
-    /// factors" (*Automatica* 17(6), 1981; seed 1 ref. \[3\]): forget as much
+    /// factors" (*Automatica* 17(6), 1981; Nemec & Zlajpah 1994 ref. \[3\]): forget as much
     /// as the prediction error says the model is wrong, so that the weighted
     /// sum of squared a-posteriori errors stays at `Σ0`:
     ///
@@ -44,12 +44,12 @@ pub enum Forgetting<T: Scalar, const N: usize> {
 }
 
 /// Configuration of a [`StiffnessEstimator`]. Units for an axis in rad and
-/// N (a joint, as seed 1's 350 N/rad); for m, read m for rad.
+/// N (a joint, as Nemec & Zlajpah's 350 N/rad); for m, read m for rad.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StiffnessEstimatorConfig<T: Scalar, const N: usize> {
-    /// Sampling period `T` in s (the main period, seed 1: 0.01 s).
+    /// Sampling period `T` in s (the main period, Nemec & Zlajpah 1994: 0.01 s).
     pub period: T,
-    /// Time constant `b` of the state-variable filter `s/(b s + 1)` (seed 1
+    /// Time constant `b` of the state-variable filter `s/(b s + 1)` (Nemec & Zlajpah 1994
     /// eq. 16), in s; `> T/2`.
     pub filter_time_constant: T,
     /// Constant or variable forgetting.
@@ -117,7 +117,7 @@ impl<T: Scalar, const N: usize> StiffnessEstimatorConfig<T, N> {
     }
 }
 
-/// Estimates the stiffness `K_se` of sensor and environment per axis (seed 1
+/// Estimates the stiffness `K_se` of sensor and environment per axis (Nemec & Zlajpah 1994
 /// §2.3): force `F` and position `x` of each axis pass through the
 /// state-variable filter `s/(b s + 1)` (eq. 16, Tustin, see
 /// [`StateVariableFilter`]), and an independent scalar recursive
@@ -317,7 +317,7 @@ impl<T: Scalar, const N: usize> StiffnessEstimator<T, N> {
     }
 
     /// Enables updating: the hook for a successful sensor calibration
-    /// (`CALIBRATE FS`, seed 1 §3: "Calibration activates also adaptation").
+    /// (`CALIBRATE FS`, Nemec & Zlajpah 1994 §3: "Calibration activates also adaptation").
     pub fn arm(&mut self) {
         self.armed = true;
     }

@@ -4,12 +4,12 @@
 //! ```text
 //! raw sensor ─► Conditioner ─► Selection::forces ─► law (adaptive or not) ─► Selection::combine ─► Guard ─► command
 //!   (M ch.)      bias, tool       FSEL routing,        x_f = K_f(F_d − F)       y_d = S x_f             speed, deviation,
-//!                gravity, faults  sign, per axis       seed 1 eq. 2, 9          + (I − S) x_p (eq. 1)   force stop
+//!                gravity, faults  sign, per axis       Nemec & Zlajpah 1994 eq. 2, 9          + (I − S) x_p (eq. 1)   force stop
 //! ```
 //!
 //! The command goes on to the robot's own motion controller: through the
 //! main→axis exchange ([`crate::timing::AxisLink`]) on a split controller
-//! such as seed 1's RIKO 106, or straight to the inner loop of seed 2's UR3.
+//! such as Nemec & Zlajpah's RIKO 106, or straight to the inner loop of Pérez-Ubeda et al.'s UR3.
 //! The controller owns no timing: it is stepped once per main period.
 
 mod task;
@@ -43,7 +43,7 @@ pub struct ForceControllerConfig<T, const N: usize, const M: usize> {
     /// Speed, deviation and force limits, per task axis.
     pub guard: GuardConfig<T, N>,
     /// A force-controlled axis is in contact while `|f| > contact_threshold`
-    /// (N; seed 2 §5.3 uses 1 N). Must be `>= 0`.
+    /// (N; Pérez-Ubeda et al. 2020 §5.3 uses 1 N). Must be `>= 0`.
     pub contact_threshold: SVector<T, N>,
 }
 
@@ -58,8 +58,8 @@ pub struct ControllerInput<T, const N: usize, const M: usize> {
     pub gravity: SVector<T, M>,
     /// Force reference `F_d` per axis (FTRACK); ignored on position axes.
     pub force_ref: SVector<T, N>,
-    /// The position command `x_p` of the path (seed 1 eq. 1), in the units
-    /// of the law's output (a position for seed 1's scheme).
+    /// The position command `x_p` of the path (Nemec & Zlajpah 1994 eq. 1), in the units
+    /// of the law's output (a position for Nemec & Zlajpah's scheme).
     pub path: SVector<T, N>,
     /// The measured position per axis.
     pub position: SVector<T, N>,
@@ -112,9 +112,9 @@ pub struct ControllerOutput<T, const N: usize> {
     pub fault: Option<Fault>,
 }
 
-/// The main-CPU force controller of seed 1 §2–3 and seed 2 Fig. 1:
+/// The main-CPU force controller of Nemec & Zlajpah 1994 §2–3 and Pérez-Ubeda et al. 2020 Fig. 1:
 /// conditioning, FSEL routing, the force law on every task axis, the hybrid
-/// combination `y_d = S x_f + (I − S) x_p` (seed 1 eq. 1) and the task
+/// combination `y_d = S x_f + (I − S) x_p` (Nemec & Zlajpah 1994 eq. 1) and the task
 /// guard. `L` is the law; `N` task axes, `M` sensor channels.
 ///
 /// A faulted sensor sample never reaches the law: the tick holds the last
@@ -136,7 +136,7 @@ pub struct ControllerOutput<T, const N: usize> {
 ///     contact_threshold: v(1.0),
 /// };
 /// let limits = OutputLimits { max: v(1.0), max_rate: v(1.0), period: 0.01 };
-/// // An ideal inner loop is far faster than seed 1's joint: a small K_f K_se.
+/// // An ideal inner loop is far faster than Nemec & Zlajpah's joint: a small K_f K_se.
 /// let pi = IncrementalPi::new(IncrementalPiConfig { gain: v(0.002), xi: v(0.5), limits }).unwrap();
 /// let mut ctl = ForceController::new(cfg, pi).unwrap();
 /// // A single joint pressing on a 350 N/rad spring at q = 0, with an ideal

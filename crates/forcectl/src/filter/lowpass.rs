@@ -12,7 +12,7 @@ const CHECK: Check = Check::new("LowPass");
 /// Configuration of a [`LowPass`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LowPassConfig<T> {
-    /// Pole `a` of `a/(s+a)` in rad/s (seed 1: 50 rad/s). Must satisfy
+    /// Pole `a` of `a/(s+a)` in rad/s (Nemec & Zlajpah 1994: 50 rad/s). Must satisfy
     /// `0 < a T < 2`, so that the discrete pole stays on the positive real
     /// axis and the filter never rings.
     pub pole: T,

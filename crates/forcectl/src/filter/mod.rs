@@ -1,8 +1,8 @@
 //! Signal filters, discretised by the bilinear (Tustin) transform.
 //!
-//! - [`LowPass`]: the first-order anti-alias low-pass `a/(s+a)` that seed 1
+//! - [`LowPass`]: the first-order anti-alias low-pass `a/(s+a)` that Nemec & Zlajpah 1994
 //!   (§2) puts in the force feedback (a = 50 rad/s);
-//! - [`StateVariableFilter`]: `s/(b s + 1)`, seed 1 eq. 16, which gives the
+//! - [`StateVariableFilter`]: `s/(b s + 1)`, Nemec & Zlajpah 1994 eq. 16, which gives the
 //!   filtered derivatives used by the stiffness estimator.
 //!
 //! Both map `s = (2/T)(z-1)/(z+1)`: the DC gain and stability are exact, no

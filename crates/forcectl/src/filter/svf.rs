@@ -21,8 +21,8 @@ pub struct StateVariableFilterConfig<T> {
     pub period: T,
 }
 
-/// The state-variable filter of seed 1 eq. 16, `G_f(s) = s/(b s + 1)`, on
-/// `N` channels: a derivative band-limited at `1/b` rad/s (seed 1 Fig. 3).
+/// The state-variable filter of Nemec & Zlajpah 1994 eq. 16, `G_f(s) = s/(b s + 1)`, on
+/// `N` channels: a derivative band-limited at `1/b` rad/s (Nemec & Zlajpah 1994 Fig. 3).
 /// By Tustin:
 ///
 /// ```text

@@ -1,4 +1,4 @@
-//! The incremental PI force law of seed 1 eq. 9.
+//! The incremental PI force law of Nemec & Zlajpah 1994 eq. 9.
 
 use nalgebra::SVector;
 
@@ -15,25 +15,25 @@ const CHECK: Check = Check::new("IncrementalPi");
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IncrementalPiConfig<T, const N: usize> {
     /// Force gain `K_f` per axis, `> 0`, in units of the output per newton
-    /// (rad/N for a joint, m/N for a Cartesian translation; seed 1: 0.06 rad/N).
+    /// (rad/N for a joint, m/N for a Cartesian translation; Nemec & Zlajpah 1994: 0.06 rad/N).
     pub gain: SVector<T, N>,
-    /// Zero `ξ` of the PI per axis, in `[0, 1]` (seed 1: 0.997). `ξ = 0` is a
+    /// Zero `ξ` of the PI per axis, in `[0, 1]` (Nemec & Zlajpah 1994: 0.997). `ξ = 0` is a
     /// pure integrator `K_f / (1 − z^-1)`; `ξ = 1` cancels the integrator
     /// and leaves the proportional law `u = K_f e`.
     pub xi: SVector<T, N>,
     /// Magnitude and rate limits of the output `q_d` (rad or m, rad/s or
-    /// m/s), and the sampling period (seed 1: 10 ms).
+    /// m/s), and the sampling period (Nemec & Zlajpah 1994: 10 ms).
     pub limits: OutputLimits<T, N>,
 }
 
-/// The discrete PI force law of seed 1 eq. 9 on `N` axes:
+/// The discrete PI force law of Nemec & Zlajpah 1994 eq. 9 on `N` axes:
 ///
 /// ```text
 /// q_d(k) = q_d(k-1) + K_f (e(k) − ξ e(k-1)),     e = f_d − f  (N)
 /// Q_d(z) / E(z) = K_f (1 − ξ z^-1) / (1 − z^-1)
 /// ```
 ///
-/// `q_d` is the force loop's position command `x_f` of seed 1 eq. 2 (rad or
+/// `q_d` is the force loop's position command `x_f` of Nemec & Zlajpah 1994 eq. 2 (rad or
 /// m), positive in the direction that increases the force. Its impulse
 /// response is `h(0) = K_f`, `h(k ≥ 1) = K_f (1 − ξ)`; its step response from
 /// rest `q_d(k) = K_f ((k + 1) − k ξ)`. Equivalently, in position form,

@@ -39,7 +39,7 @@ impl<T: Scalar, const N: usize> LawInput<T, N> {
 /// A force law as the composed controller drives it: one step per main
 /// tick, and a bumpless engage on the robot's current command.
 pub trait ForceLaw<T: Scalar, const N: usize> {
-    /// One step; returns the limited command `x_f` (seed 1 eq. 2).
+    /// One step; returns the limited command `x_f` (Nemec & Zlajpah 1994 eq. 2).
     fn step(&mut self, input: &LawInput<T, N>) -> SVector<T, N>;
     /// Takes over bumplessly: the state is set so that the law continues
     /// from `command` (see the law's own `engage`/`reset`).
@@ -49,7 +49,7 @@ pub trait ForceLaw<T: Scalar, const N: usize> {
 }
 
 /// A law whose loop gain `K_f` an adaptive controller may retune every main
-/// tick (seed 1 §2.3: `K_f = K_0 / K̂_se`). Retuning is bumpless.
+/// tick (Nemec & Zlajpah 1994 §2.3: `K_f = K_0 / K̂_se`). Retuning is bumpless.
 pub trait AdaptableGain<T: Scalar, const N: usize>: ForceLaw<T, N> {
     /// The current loop gain per axis.
     fn loop_gain(&self) -> SVector<T, N>;
@@ -190,7 +190,7 @@ impl<T: Scalar, const N: usize> ForceLaw<T, N> for OuterLaw<T, N> {
     }
 }
 
-/// For the laws of seed 2 Table 1 the loop gain is `K_p`: retuning it scales
+/// For the laws of Pérez-Ubeda et al. 2020 Table 1 the loop gain is `K_p`: retuning it scales
 /// every force-error gain (`K_p`, `K_d`, `K_i`) by the same factor, as `K_f`
 /// scales the whole PI of eq. 9, so the law's zeros stay where they were;
 /// the velocity damping `K_v` and the feed-forward `K_ff` do not multiply

@@ -1,16 +1,16 @@
-//! Outer force laws: seed 2 Table 1 and the incremental PI of seed 1 eq. 9.
+//! Outer force laws: Pérez-Ubeda et al. 2020 Table 1 and the incremental PI of Nemec & Zlajpah 1994 eq. 9.
 //!
 //! An outer force law turns the force error `e = f_d - f` (N) of each
 //! force-controlled axis into a command `u` for the robot's own motion loop
 //! (a position offset, a position increment or a velocity, depending on the
-//! inner loop; seed 2 Fig. 1, seed 1 eq. 2).
+//! inner loop; Pérez-Ubeda et al. 2020 Fig. 1, Nemec & Zlajpah 1994 eq. 2).
 //!
-//! - [`OuterLaw`]: the general law of seed 2 Table 1,
+//! - [`OuterLaw`]: the general law of Pérez-Ubeda et al. 2020 Table 1,
 //!   `u = K_p e + K_d de/dt + K_i ∫e dt − K_v ẋ + K_ff f_d`, with named
 //!   configurations for P, PD (eq. 6), PV (eq. 7), PI, PID (eq. 8), PIV (eq. 9)
 //!   and P+FF (eq. 10); anti-windup, bumpless gain change and bumpless engage.
-//! - [`IncrementalPi`]: seed 1 eq. 9, `q_d(k) = q_d(k-1) + K_f (e(k) − ξ e(k-1))`,
-//!   the law the adaptive gain of seed 1 §2.3 retunes every tick.
+//! - [`IncrementalPi`]: Nemec & Zlajpah 1994 eq. 9, `q_d(k) = q_d(k-1) + K_f (e(k) − ξ e(k-1))`,
+//!   the law the adaptive gain of Nemec & Zlajpah 1994 §2.3 retunes every tick.
 //! - [`ForceLaw`] and [`AdaptableGain`]: what the composed controller
 //!   ([`crate::controller`]) needs of a law, implemented by both laws.
 //! - [`OutputLimits`] and [`Limiter`]: the magnitude and rate limits every law

@@ -1,4 +1,4 @@
-//! The general outer force law of seed 2 Table 1 (eq. 6–10).
+//! The general outer force law of Pérez-Ubeda et al. 2020 Table 1 (eq. 6–10).
 
 use nalgebra::SVector;
 
@@ -20,18 +20,18 @@ pub const DEFAULT_TRANSFER_TIME_CONSTANT: f64 = 0.1;
 /// `u` in "units of u" (m/s for a velocity inner loop, m for a position one).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OuterGains<T, const N: usize> {
-    /// Proportional gain `K_pf` (u per N). Seed 2 Table 6: 0.001.
+    /// Proportional gain `K_pf` (u per N). Pérez-Ubeda et al. 2020 Table 6: 0.001.
     pub kp: SVector<T, N>,
     /// Derivative gain `K_df` (u per N/s) on the backward difference of the
-    /// error. Seed 2 Table 6 (PD): 0.03.
+    /// error. Pérez-Ubeda et al. 2020 Table 6 (PD): 0.03.
     pub kd: SVector<T, N>,
-    /// Integral gain `K_if` (u per N s). Seed 2 Table 6: 0.0001.
+    /// Integral gain `K_if` (u per N s). Pérez-Ubeda et al. 2020 Table 6: 0.0001.
     pub ki: SVector<T, N>,
-    /// Velocity feedback gain `K_vf` (u per unit of velocity). Seed 2
+    /// Velocity feedback gain `K_vf` (u per unit of velocity). Pérez-Ubeda et al. 2020
     /// Table 6: 0.03.
     pub kv: SVector<T, N>,
     /// Feed-forward gain on the force reference (u per N): the constant
-    /// `FF` gain of seed 2 §6.2.2, Table 6: 1e-6.
+    /// `FF` gain of Pérez-Ubeda et al. 2020 §6.2.2, Table 6: 1e-6.
     pub kff: SVector<T, N>,
 }
 
@@ -53,7 +53,7 @@ impl<T: Scalar, const N: usize> OuterGains<T, N> {
 }
 
 /// Configuration of an [`OuterLaw`]. The named constructors give the laws of
-/// seed 2 Table 1 with the integral bound at the output bound and the
+/// Pérez-Ubeda et al. 2020 Table 1 with the integral bound at the output bound and the
 /// default transfer time constant; change either with struct update syntax.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OuterLawConfig<T, const N: usize> {
@@ -82,12 +82,12 @@ impl<T: Scalar, const N: usize> OuterLawConfig<T, N> {
         Self::with_gains(OuterGains { kp, ..OuterGains::zeros() }, limits)
     }
 
-    /// PD, seed 2 eq. 6: `u = K_p e + K_d de/dt`.
+    /// PD, Pérez-Ubeda et al. 2020 eq. 6: `u = K_p e + K_d de/dt`.
     pub fn pd(kp: SVector<T, N>, kd: SVector<T, N>, limits: OutputLimits<T, N>) -> Self {
         Self::with_gains(OuterGains { kp, kd, ..OuterGains::zeros() }, limits)
     }
 
-    /// PV, seed 2 eq. 7: `u = K_p e − K_v ẋ`.
+    /// PV, Pérez-Ubeda et al. 2020 eq. 7: `u = K_p e − K_v ẋ`.
     pub fn pv(kp: SVector<T, N>, kv: SVector<T, N>, limits: OutputLimits<T, N>) -> Self {
         Self::with_gains(OuterGains { kp, kv, ..OuterGains::zeros() }, limits)
     }
@@ -97,18 +97,18 @@ impl<T: Scalar, const N: usize> OuterLawConfig<T, N> {
         Self::with_gains(OuterGains { kp, ki, ..OuterGains::zeros() }, limits)
     }
 
-    /// PID, seed 2 eq. 8: `u = K_p e + K_d de/dt + K_i ∫e dt`.
+    /// PID, Pérez-Ubeda et al. 2020 eq. 8: `u = K_p e + K_d de/dt + K_i ∫e dt`.
     pub fn pid(kp: SVector<T, N>, kd: SVector<T, N>, ki: SVector<T, N>, limits: OutputLimits<T, N>) -> Self {
         Self::with_gains(OuterGains { kp, kd, ki, ..OuterGains::zeros() }, limits)
     }
 
-    /// PIV, seed 2 eq. 9: `u = K_p e − K_v ẋ + K_i ∫e dt`.
+    /// PIV, Pérez-Ubeda et al. 2020 eq. 9: `u = K_p e − K_v ẋ + K_i ∫e dt`.
     pub fn piv(kp: SVector<T, N>, ki: SVector<T, N>, kv: SVector<T, N>, limits: OutputLimits<T, N>) -> Self {
         Self::with_gains(OuterGains { kp, ki, kv, ..OuterGains::zeros() }, limits)
     }
 
-    /// P+FF, seed 2 eq. 10: `u = K_ff f_d + K_p e`, the feed-forward a
-    /// constant gain on the force reference (seed 2 §6.2.2).
+    /// P+FF, Pérez-Ubeda et al. 2020 eq. 10: `u = K_ff f_d + K_p e`, the feed-forward a
+    /// constant gain on the force reference (Pérez-Ubeda et al. 2020 §6.2.2).
     pub fn p_ff(kp: SVector<T, N>, kff: SVector<T, N>, limits: OutputLimits<T, N>) -> Self {
         Self::with_gains(OuterGains { kp, kff, ..OuterGains::zeros() }, limits)
     }
@@ -217,7 +217,7 @@ fn conditional_integral<T: Scalar>(s: Saturation, fit: T, i_old: T, i_new: T) ->
     }
 }
 
-/// The general outer force law of seed 2 Table 1 on `N` axes:
+/// The general outer force law of Pérez-Ubeda et al. 2020 Table 1 on `N` axes:
 ///
 /// ```text
 /// u = K_p e + K_d de/dt + K_i ∫e dt − K_v ẋ + K_ff f_d,      e = f_d − f  (N)
@@ -242,7 +242,7 @@ fn conditional_integral<T: Scalar>(s: Saturation, fit: T, i_old: T, i_new: T) ->
 /// The derivative is the plain numerical derivative of the error the paper
 /// uses (it includes the reference's derivative `ḟ_d`, as eq. 6 does): it
 /// amplifies sensor noise by up to `2 K_d / T` per newton, which is why PD
-/// scores worst in seed 2 §6.2.1 and Table 6. The first step after [`new`],
+/// scores worst in Pérez-Ubeda et al. 2020 §6.2.1 and Table 6. The first step after [`new`],
 /// [`reset`] or a held sample uses `Δe = 0` (no kick), and so does
 /// [`engage`], which counts as a step. The
 /// integral term `I` is stored in units of `u`, so changing `K_i` alone only
@@ -299,7 +299,7 @@ fn conditional_integral<T: Scalar>(s: Saturation, fit: T, i_old: T, i_new: T) ->
 /// use forcectl::{OuterInput, OuterLaw, OuterLawConfig, OutputLimits};
 /// use nalgebra::Vector1;
 /// let limits = OutputLimits { max: Vector1::new(0.05), max_rate: Vector1::new(10.0), period: 0.002 };
-/// // PI of seed 2 Table 6: K_pf = 0.001, K_if = 0.0001.
+/// // PI of Pérez-Ubeda et al. 2020 Table 6: K_pf = 0.001, K_if = 0.0001.
 /// let cfg = OuterLawConfig::pi(Vector1::new(0.001), Vector1::new(0.0001), limits);
 /// let mut law = OuterLaw::<f64, 1>::new(cfg).unwrap();
 /// let x = OuterInput { force_ref: Vector1::new(5.0), force: Vector1::new(3.0), velocity: Vector1::new(0.0) };

@@ -1,7 +1,7 @@
-//! CALIBRATE FS (seed 1 §3): the sensor bias from samples taken out of
+//! CALIBRATE FS (Nemec & Zlajpah 1994 §3): the sensor bias from samples taken out of
 //! contact, and the identification of the tool's weight and centre of mass.
 //!
-//! Seed 1 removes "the offset of the sensor and A/D converter, as well as the
+//! Nemec & Zlajpah 1994 removes "the offset of the sensor and A/D converter, as well as the
 //! effect of gravity on the sensor and tool" with CALIBRATE FS, and notes
 //! that "during the calibration, the force sensor should not be in contact
 //! with the environment". Both calibrations here refuse rather than return a
@@ -188,7 +188,7 @@ pub struct BiasCalibrationConfig<T, const M: usize> {
     pub max_spread: SVector<T, M>,
 }
 
-/// The bias of CALIBRATE FS (seed 1 §3): with the tool out of contact, the
+/// The bias of CALIBRATE FS (Nemec & Zlajpah 1994 §3): with the tool out of contact, the
 /// mean of `samples` samples of `raw - load`,
 ///
 /// ```text
@@ -198,7 +198,7 @@ pub struct BiasCalibrationConfig<T, const M: usize> {
 /// where `w(k)` is the tool's gravity wrench at the pose of sample `k` (from
 /// [`ToolGravity::wrench`](crate::sensor::ToolGravity::wrench); zero when no
 /// tool model is given, in which case the tool's weight at the calibration
-/// pose is absorbed into the bias, as in seed 1).
+/// pose is absorbed into the bias, as in Nemec & Zlajpah 1994).
 ///
 /// Refused ([`CalibrationStatus::Refused`]) on the first sample where the
 /// caller reports contact, the conditioner reports a fault, the sample or

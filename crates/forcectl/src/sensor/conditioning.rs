@@ -12,10 +12,10 @@ use crate::validate::Check;
 const CHECK: Check = Check::new("Conditioner");
 
 /// Configuration of a [`Conditioner`], per channel (`M` channels: 6 for a
-/// wrench `(Fx, Fy, Fz, Tx, Ty, Tz)`, 3 for seed 1's wrist sensor).
+/// wrench `(Fx, Fy, Fz, Tx, Ty, Tz)`, 3 for Nemec & Zlajpah's wrist sensor).
 ///
 /// Units are the sensor's: N for forces, N m for torques. For the OnRobot
-/// HEX-EB165 of seed 2 §5.1 the measuring range is 200 N and 10 N m.
+/// HEX-EB165 of Pérez-Ubeda et al. 2020 §5.1 the measuring range is 200 N and 10 N m.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConditionerConfig<T, const M: usize> {
     /// Measuring range: a raw reading with `|x| > range` is an
@@ -55,7 +55,7 @@ pub struct Conditioned<T, const M: usize> {
     pub fault: Option<SensorFault>,
 }
 
-/// Sensor conditioning at the sensor rate (500 Hz for the HEX-EB165, seed 2
+/// Sensor conditioning at the sensor rate (500 Hz for the HEX-EB165, Pérez-Ubeda et al. 2020
 /// §5.1, up to 1 kHz). Per channel `i`, for a raw reading `x`:
 ///
 /// ```text
@@ -63,7 +63,7 @@ pub struct Conditioned<T, const M: usize> {
 ///           x not finite                      -> NotFinite
 ///           |x| > range                       -> OutOfRange
 ///           x identical for stuck_samples     -> Stuck
-/// y1 = x - bias - g                   (bias and tool gravity, seed 1 §3 CALIBRATE FS)
+/// y1 = x - bias - g                   (bias and tool gravity, Nemec & Zlajpah 1994 §3 CALIBRATE FS)
 /// y2 = clamp(y1, -saturation, saturation)
 /// y  = sign(y2) max(|y2| - d, 0)      (continuous deadband)
 /// ```

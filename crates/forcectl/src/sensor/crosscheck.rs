@@ -38,9 +38,9 @@ pub struct CrossCheckConfig<T, const M: usize> {
 /// presses `−bias` more (or less) than asked while every reading looks
 /// right, and no range, stuck or limit check can see it. An independent
 /// estimate of the contact force can: on a joint with a velocity loop the
-/// motor current that holds the load (seed 1's joint: the velocity PI's
+/// motor current that holds the load (Nemec & Zlajpah's joint: the velocity PI's
 /// integrator, `F = K_i K_vi z / (n R)` at rest), on a Cartesian robot the
-/// wrench from the joint torques (`τ = Jᵀ F`, seed 2's UR3 reports such an
+/// wrench from the joint torques (`τ = Jᵀ F`, Pérez-Ubeda et al.'s UR3 reports such an
 /// estimate). Such estimates are poor during fast motion (inertia, friction):
 /// choose the tolerance for the quasi-static contact in which the check is
 /// used, and leave the check out of fast transients (the caller steps it

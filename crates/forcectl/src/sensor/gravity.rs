@@ -57,7 +57,7 @@ pub struct ToolGravityConfig<T> {
 ///   leaves `F_ext`. A sensor that reports the reaction instead needs its
 ///   raw reading negated before conditioning.
 ///
-/// This is the "effect of gravity on the sensor and tool" that seed 1 §3
+/// This is the "effect of gravity on the sensor and tool" that Nemec & Zlajpah 1994 §3
 /// removes with CALIBRATE FS, made pose-dependent so that it stays removed
 /// when the tool turns.
 ///

@@ -3,7 +3,7 @@
 //!
 //! The first stage of the data flow. A wrist force/torque sensor with `M`
 //! channels (6 for a wrench `(Fx, Fy, Fz, Tx, Ty, Tz)`, e.g. the OnRobot
-//! HEX-EB165 of seed 2 §5.1: 200 N, 10 N m, up to 500 Hz; 3 for seed 1's
+//! HEX-EB165 of Pérez-Ubeda et al. 2020 §5.1: 200 N, 10 N m, up to 500 Hz; 3 for Nemec & Zlajpah's
 //! wrist sensor) is sampled at its own rate and conditioned before any force
 //! law sees it:
 //!
@@ -18,7 +18,7 @@
 //!   bias and tool-gravity removal, saturation, continuous deadband;
 //! - [`ToolGravity`]: the wrench the tool's weight puts on the sensor, `f =
 //!   R^T m g`, `τ = c × f`;
-//! - [`BiasCalibration`] and [`ToolIdentification`]: CALIBRATE FS of seed 1
+//! - [`BiasCalibration`] and [`ToolIdentification`]: CALIBRATE FS of Nemec & Zlajpah 1994
 //!   §3, refused while in contact;
 //! - [`CrossCheck`]: agreement with an independent force estimate (motor
 //!   currents), the check that finds a drifting bias.

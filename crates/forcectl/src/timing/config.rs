@@ -5,7 +5,7 @@ use crate::validate::Check;
 
 const CHECK: Check = Check::new("TimingConfig");
 
-/// The split-controller timing of seed 1 §3: the main CPU (force loop,
+/// The split-controller timing of Nemec & Zlajpah 1994 §3: the main CPU (force loop,
 /// trajectory generation) every [`main_period_ns`](Self::main_period_ns), the
 /// axis CPU (position loop, interpolation) every
 /// [`axis_period_ns`](Self::axis_period_ns), and the set-point exchange
@@ -16,25 +16,25 @@ const CHECK: Check = Check::new("TimingConfig");
 /// use forcectl::timing::TimingConfig;
 /// let t = TimingConfig::default();
 /// assert_eq!((t.main_period_ns, t.axis_period_ns, t.exchange_delay), (10_000_000, 1_600_000, 1));
-/// assert_eq!(t.loop_delay_ns(), 20_000_000); // seed 1 §3: 0.02 s
+/// assert_eq!(t.loop_delay_ns(), 20_000_000); // Nemec & Zlajpah 1994 §3: 0.02 s
 /// assert_eq!(t.realignment_ns(), Some(40_000_000));
 /// assert!(t.validate(4).is_ok());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TimingConfig {
-    /// Main-CPU period `T_m` in ns (seed 1: 0.01 s). Also the duration of one
+    /// Main-CPU period `T_m` in ns (Nemec & Zlajpah 1994: 0.01 s). Also the duration of one
     /// interpolation segment.
     pub main_period_ns: u64,
-    /// Axis-CPU period in ns (seed 1: 0.0016 s); must be below the main
+    /// Axis-CPU period in ns (Nemec & Zlajpah 1994: 0.0016 s); must be below the main
     /// period. Need not divide it.
     pub axis_period_ns: u64,
     /// Main ticks a set-point spends in the exchange before the axis CPU uses
-    /// it (seed 1: 1, the shared-memory hand-over).
+    /// it (Nemec & Zlajpah 1994: 1, the shared-memory hand-over).
     pub exchange_delay: usize,
 }
 
 impl Default for TimingConfig {
-    /// Seed 1 §3: 10 ms main period, 1.6 ms axis period, one main tick of
+    /// Nemec & Zlajpah 1994 §3: 10 ms main period, 1.6 ms axis period, one main tick of
     /// exchange delay.
     fn default() -> Self {
         Self { main_period_ns: 10_000_000, axis_period_ns: 1_600_000, exchange_delay: 1 }
@@ -59,7 +59,7 @@ impl TimingConfig {
     }
 
     /// The effective delay of the force loop in ns: the exchange delay plus
-    /// one main period of interpolation, `(d + 1) T_m` (seed 1 §3: 20 ms with
+    /// one main period of interpolation, `(d + 1) T_m` (Nemec & Zlajpah 1994 §3: 20 ms with
     /// the defaults). Saturates at `u64::MAX`.
     pub const fn loop_delay_ns(&self) -> u64 {
         (self.exchange_delay as u64).saturating_add(1).saturating_mul(self.main_period_ns)

@@ -66,7 +66,7 @@ impl<T: Scalar, const N: usize> SetPoint<T, N> {
 /// Configuration of an [`Interpolator`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct InterpolatorConfig {
-    /// Duration of one segment in ns: the main period (seed 1: 10 ms).
+    /// Duration of one segment in ns: the main period (Nemec & Zlajpah 1994: 10 ms).
     pub period_ns: u64,
     /// Where knot velocities come from.
     pub velocity: KnotVelocity,
@@ -79,7 +79,7 @@ impl Default for InterpolatorConfig {
     }
 }
 
-/// The axis-CPU set-point generator of seed 1 §3 ("trajectory with sampling
+/// The axis-CPU set-point generator of Nemec & Zlajpah 1994 §3 ("trajectory with sampling
 /// time 0.0016 s by polynomial interpolation"): between successive main-loop
 /// set-points, a cubic Hermite polynomial, continuous in position and
 /// velocity, evaluated at any time.

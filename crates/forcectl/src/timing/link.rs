@@ -9,14 +9,14 @@ use crate::error::ConfigError;
 /// Configuration of an [`AxisLink`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct AxisLinkConfig {
-    /// Periods and exchange delay (seed 1 §3 by default).
+    /// Periods and exchange delay (Nemec & Zlajpah 1994 §3 by default).
     pub timing: TimingConfig,
     /// Knot velocities of the axis interpolator (default
     /// [`KnotVelocity::Backward1`]).
     pub velocity: KnotVelocity,
 }
 
-/// The set-point path from the main CPU to the axis CPU of seed 1 §3: at each
+/// The set-point path from the main CPU to the axis CPU of Nemec & Zlajpah 1994 §3: at each
 /// main tick the main side hands over a set-point
 /// ([`main_tick`](Self::main_tick)); it spends
 /// [`exchange_delay`](TimingConfig::exchange_delay) main ticks in a

@@ -1,10 +1,10 @@
-//! The split main-CPU / axis-CPU timing of seed 1 §3.
+//! The split main-CPU / axis-CPU timing of Nemec & Zlajpah 1994 §3.
 //!
 //! On the RIKO 106 the force loop runs on the main CPU every 10 ms; the
 //! set-point travels to the axis CPU through shared VME memory; the axis CPU
 //! runs the position loop every 1.6 ms and generates its set-points "by
 //! polynomial interpolation" between the main-loop set-points. Interpolation
-//! and exchange together put 20 ms of delay into the force loop (seed 1 §3).
+//! and exchange together put 20 ms of delay into the force loop (Nemec & Zlajpah 1994 §3).
 //! The pieces, each usable alone:
 //!
 //! - [`TimingConfig`]: the two periods and the exchange delay, with the

@@ -12,14 +12,14 @@ const CHECK: Check = Check::new("TickMonitor");
 /// [timing](super).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TickMonitorConfig {
-    /// The nominal main period `T_m` in ns (seed 1: 10 ms), `> 0`.
+    /// The nominal main period `T_m` in ns (Nemec & Zlajpah 1994: 10 ms), `> 0`.
     pub period_ns: u64,
     /// The jitter accepted either side of `T_m`, in ns, `< period_ns`.
     pub tolerance_ns: u64,
 }
 
 impl TickMonitorConfig {
-    /// Seed 1's main period (10 ms) with `tolerance_ns` of accepted jitter.
+    /// Nemec & Zlajpah's main period (10 ms) with `tolerance_ns` of accepted jitter.
     pub const fn seed1(tolerance_ns: u64) -> Self {
         Self { period_ns: 10_000_000, tolerance_ns }
     }

@@ -1,4 +1,4 @@
-//! The deburring cell (robot `riko106`): seed 1 §4's cell
+//! The deburring cell (robot `riko106`): Nemec & Zlajpah 1994 §4's cell
 //! ([`forcectl_sim::scenario::deburr`]) as the interpreter sees it.
 
 use forcectl_model::{Arm, IkError};
@@ -47,8 +47,8 @@ pub const DEBURR_MAX_FORCE: f64 = 150.0;
 /// Torque limit of the deburring cell, N m.
 pub const DEBURR_MAX_TORQUE: f64 = 10.0;
 
-/// Contact threshold of the deburring cell, N: seed 2's 1 N is below the
-/// noise of seed 1's wrist sensor (0.4 N at 1 σ, 0.5 N resolution), so the
+/// Contact threshold of the deburring cell, N: Pérez-Ubeda et al.'s 1 N is below the
+/// noise of Nemec & Zlajpah's wrist sensor (0.4 N at 1 σ, 0.5 N resolution), so the
 /// cell detects contact at 5 N; contact is lost below 2 N, impact ends within
 /// 2 N of the reference.
 pub const DEBURR_CONTACT_THRESHOLD: f64 = 5.0;
@@ -172,7 +172,7 @@ impl CellRun {
 
 /// Runs `source` on the deburring cell built from `cfg` with the cell's
 /// tuning ([`deburr_run_config`], approach at 10 mm/s) and records it (for
-/// the claims and tests of seed 1 §4; `forcectl run` logs to MCAP instead).
+/// the claims and tests of Nemec & Zlajpah 1994 §4; `forcectl run` logs to MCAP instead).
 pub fn run_deburr(source: &str, cfg: &forcectl_sim::scenario::deburr::DeburrConfig) -> Result<CellRun, CellRunError> {
     let arm = forcectl_sim::scenario::deburr::riko_arm().map_err(forcectl_sim::scenario::deburr::CellError::from)?;
     let mut cell = DeburrCell::new(&arm, cfg)?;

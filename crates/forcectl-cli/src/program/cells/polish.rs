@@ -1,4 +1,4 @@
-//! The polishing cell (robot `ur3`): seed 2 §5.3 and §6.3's polishing set-up
+//! The polishing cell (robot `ur3`): Pérez-Ubeda et al. 2020 §5.3 and §6.3's polishing set-up
 //! ([`forcectl_sim::scenario::seed2::polishing`]) as the interpreter sees it.
 
 use forcectl::DEFAULT_CONTACT_THRESHOLD;
@@ -25,7 +25,7 @@ pub const POLISH_HOME_HEIGHT: f64 = 0.05;
 /// 10 N m range).
 pub const POLISH_MAX_TORQUE: f64 = 5.0;
 
-/// The approach speed of the polishing cell, m/s: seed 2's rule, the impact
+/// The approach speed of the polishing cell, m/s: Pérez-Ubeda et al.'s rule, the impact
 /// law's own command at the contact threshold `½ K_pf (F_d − 1 N)`, gives
 /// 2 mm/s at 5 N and 4.5 mm/s at 10 N; one speed between the two. From
 /// 5 mm/s on, the pad rebounds the tool off the plate at contact (the arm's
@@ -49,17 +49,17 @@ impl Default for PolishCellConfig {
     }
 }
 
-/// The UR3 polishing cell of seed 2 §5.3 and §6.3.
+/// The UR3 polishing cell of Pérez-Ubeda et al. 2020 §5.3 and §6.3.
 ///
 /// - **Robot**: the UR3 of `models/ur3.*` with its elastic joints, built by
-///   [`Ur3::cell`] as for the velocity loop of every seed-2 experiment with
+///   [`Ur3::cell`] as for the velocity loop of every Pérez-Ubeda et al. 2020 experiment with
 ///   force control ([`Loop::Velocity`]): the Jacobian-transpose position
 ///   loop on the link encoders every 8 ms, `τ = Jᵀ (K_px e − K_dx ẋ)`
-///   (seed 2 eq. 37; 1000 N/m, 40 N s/m). The interpreter's TCP pose of
+///   (Pérez-Ubeda et al. 2020 eq. 37; 1000 N/m, 40 N s/m). The interpreter's TCP pose of
 ///   each main tick is that loop's target. Its increment per tick is the
-///   velocity command of seed 2 Fig. 1c integrated into the target, which
+///   velocity command of Pérez-Ubeda et al. 2020 Fig. 1c integrated into the target, which
 ///   is what `speedl` does ([`Speedl`](forcectl_sim::scenario::task::Speedl),
-///   seed 2 eq. 25) less its lead `L ẋ_d` (`L = K_dx/K_px` = 40 ms). The lead
+///   Pérez-Ubeda et al. 2020 eq. 25) less its lead `L ẋ_d` (`L = K_dx/K_px` = 40 ms). The lead
 ///   is a velocity feed-forward. It would turn every step of the commanded
 ///   velocity into a jump of the target: 0.4 mm when an approach at 10 mm/s
 ///   meets the plate and the law takes over.
@@ -196,7 +196,7 @@ impl Robot<POLISH_CHANNELS> for PolishCell {
 
 /// What the controller knows of the polishing cell: the UR3's tool (its
 /// parameter file), home, location 1, the limits (the force stop of the
-/// seed-2 experiments, [`FORCE_STOP`]), the HEX-EB165's range, and its
+/// Pérez-Ubeda et al. 2020 experiments, [`FORCE_STOP`]), the HEX-EB165's range, and its
 /// noise spread for CALIBRATE FS per channel: ±4σ of the noise plus the
 /// resolution (0.9 N and 0.042 N m).
 pub fn polish_spec(cell: &PolishCell, arm: &Arm<6>) -> CellSpec<POLISH_CHANNELS> {
@@ -218,9 +218,9 @@ pub fn polish_spec(cell: &PolishCell, arm: &Arm<6>) -> CellSpec<POLISH_CHANNELS>
 /// The controller's tuning for the polishing cell, approach at
 /// `approach_speed` (m/s).
 ///
-/// The interpreter's law is seed 1's incremental PI (eq. 9), not seed 2's
+/// The interpreter's law is Nemec & Zlajpah's incremental PI (eq. 9), not Pérez-Ubeda et al.'s
 /// PIV. On the velocity interface its increment per period is the velocity
-/// command, `ẋ_d = (K_f/T) (e(k) − ξ e(k−1))`; with `ξ` = 0 it is seed 2's
+/// command, `ẋ_d = (K_f/T) (e(k) − ξ e(k−1))`; with `ξ` = 0 it is Pérez-Ubeda et al.'s
 /// P velocity law (Table 1) with `K_pf = K_f/T`. The gain is PIV's
 /// proportional gain of Table 6, the law of the polishing runs of §6.3:
 /// `K_pf` = 0.001 (m/s)/N, so `K_f = K_pf T` and the loop gain `K_0 = K_f
@@ -230,7 +230,7 @@ pub fn polish_spec(cell: &PolishCell, arm: &Arm<6>) -> CellSpec<POLISH_CHANNELS>
 /// order loop with the time constant `1/(K_pf k)` = 1.1 s (`k` = 909 N/m),
 /// far below the 5 Hz mode of the arm on the pad, and zero steady-state
 /// error on a level plate (the target integrates the velocity command, as
-/// seed 2 §4.4.3's PI velocity loop does).
+/// Pérez-Ubeda et al. 2020 §4.4.3's PI velocity loop does).
 /// PIV's integral (its zero at `K_if/K_pf` = 0.1 rad/s, a 10 s time
 /// constant, which polishing.rrl's strokes of 10 s barely reach) and its
 /// velocity feedback (`K_vf` = 0.03: 3 % of the measured velocity) are left
@@ -238,7 +238,7 @@ pub fn polish_spec(cell: &PolishCell, arm: &Arm<6>) -> CellSpec<POLISH_CHANNELS>
 /// the normal over `K_pf`: 0.05 N at 10 mm/s on 5 mm/m, too much force
 /// where the plate rises under the stroke, too little where it falls.
 ///
-/// The phases are seed 2 §5.3's: contact at 1 N, impact at half gain until
+/// The phases are Pérez-Ubeda et al. 2020 §5.3's: contact at 1 N, impact at half gain until
 /// the force is within 0.5 N of its reference, contact lost below 0.5 N.
 pub fn polish_run_config(cell: &PolishCell, approach_speed: f64) -> RunConfig {
     let kpf = Law::Piv.row().kpf;

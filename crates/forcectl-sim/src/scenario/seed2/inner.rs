@@ -1,4 +1,4 @@
-//! Seed 2 §6.1 (Fig. 6–8): the three inner loops along a lateral stroke,
+//! Pérez-Ubeda et al. 2020 §6.1 (Fig. 6–8): the three inner loops along a lateral stroke,
 //! on the polymer plate and on aluminium.
 //!
 //! # What runs
@@ -31,7 +31,7 @@
 //!   310 N/m. At 1 mm/s: the friction on the slow stroke is below the
 //!   contact model's slip speed (1 mm/s), where it is viscous-like; faster
 //!   strokes excite a friction-driven vibration of the contact at about
-//!   40 Hz (seed 2's strokes took 150 s and more).
+//!   40 Hz (Pérez-Ubeda et al.'s strokes took 150 s and more).
 //!
 //! [`Material::POLYMER`]: crate::env::geometry::Material::POLYMER
 //! [`Material::ALUMINIUM`]: crate::env::geometry::Material::ALUMINIUM

@@ -1,4 +1,4 @@
-//! Seed 2's experiments (Pérez-Ubeda et al. 2020, §6) on the simulated UR3:
+//! Pérez-Ubeda et al.'s experiments (Pérez-Ubeda et al. 2020, §6) on the simulated UR3:
 //! the inner loops (§6.1, Fig. 6–8), the outer loops (§6.2, Fig. 9–10,
 //! Tables 6–7) and the polishing task (§6.3, Fig. 11–12, Table 8). Each
 //! experiment is a function returning the runs' [`TaskResult`]s and their
@@ -9,9 +9,9 @@
 //! - **Robot**: the UR3 of `models/` (elastic joints of Table 5, link
 //!   encoders, the fine step 50 µs), its motion loop every 8 ms with
 //!   [`InnerLoopConfig::ur3`]'s gains. The position loops map by the
-//!   Jacobian inverse — seed 2 §6.1.2 infers it from the drift of Fig. 6–7;
+//!   Jacobian inverse — Pérez-Ubeda et al. 2020 §6.1.2 infers it from the drift of Fig. 6–7;
 //!   the velocity loop maps by the transpose (§6.1.3) and integrates
-//!   ([`Loop::Velocity`], the [`Speedl`] interface: seed 2 eq. 25).
+//!   ([`Loop::Velocity`], the [`Speedl`] interface: Pérez-Ubeda et al. 2020 eq. 25).
 //! - **Tool**: a 5 mm ball (the aluminium probe with a spherical tip of §5.1)
 //!   or the same ball with the polishing pad in series ([`Pad::POLISHING`]),
 //!   pointing down at x = −0.30 m, the stroke along +y at the height
@@ -278,7 +278,7 @@ pub fn sensor_config(seed: u64) -> ForceSensorConfig {
     }
 }
 
-/// FSEL of every seed-2 task: force along task z (base −z) read on channel
+/// FSEL of every Pérez-Ubeda et al. 2020 task: force along task z (base −z) read on channel
 /// 3 with the sign reversed (the surface pushes the tool up), position on
 /// the other five axes.
 pub const FSEL: Selection<6, 6> = match Selection::new([0, 0, -3, 0, 0, 0]) {
@@ -306,7 +306,7 @@ pub fn approach_speed(l: Loop, kp: f64, force_ref: f64) -> f64 {
     if l.is_velocity() { 0.5 * kp * (force_ref - forcectl::DEFAULT_CONTACT_THRESHOLD) } else { 2e-3 }
 }
 
-/// The task configuration of every seed-2 experiment for loop `l`, law
+/// The task configuration of every Pérez-Ubeda et al. 2020 experiment for loop `l`, law
 /// `law` and reference `force_ref` along `stroke` (see the module docs).
 pub fn task_config(l: Loop, law: OuterLawConfig<f64, 6>, force_ref: f64, stroke: &Stroke) -> TaskConfig {
     let approach = approach_speed(l, law.gains.kp[2], force_ref);

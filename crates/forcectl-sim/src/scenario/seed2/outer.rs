@@ -1,4 +1,4 @@
-//! Seed 2 §6.2 (Fig. 9–10, Tables 6–7): the outer laws on the velocity
+//! Pérez-Ubeda et al. 2020 §6.2 (Fig. 9–10, Tables 6–7): the outer laws on the velocity
 //! loop.
 //!
 //! # What runs

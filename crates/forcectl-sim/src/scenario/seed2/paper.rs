@@ -1,10 +1,10 @@
-//! Seed 2's printed results, as numbers: Table 6 (outer loops), Table 7
+//! Pérez-Ubeda et al.'s printed results, as numbers: Table 6 (outer loops), Table 7
 //! (prioritization matrix), Table 8 (polishing), and what they imply.
 //!
 //! # What "N° Picks" counts
 //!
 //! Samples of the force outside `F_d ± 1 N`, one sample per robot period
-//! (125 Hz, seed 2 §5.1: the data "are received every sampling period").
+//! (125 Hz, Pérez-Ubeda et al. 2020 §5.1: the data "are received every sampling period").
 //! Table 8's run without force control has 8460 picks below 4 N at a mean
 //! of 3.4416 N and a standard deviation of 0.5915 N: a normal force with
 //! those moments lies below 4 N in Φ(0.944) = 83 % of the samples
@@ -16,7 +16,7 @@
 
 use crate::metrics::ForceMetrics;
 
-/// One row of seed 2 Table 6 (velocity inner loop, `F_d` = 5 N).
+/// One row of Pérez-Ubeda et al. 2020 Table 6 (velocity inner loop, `F_d` = 5 N).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Table6Row {
     /// The law's name as printed.
@@ -45,7 +45,7 @@ pub struct Table6Row {
     pub above: usize,
 }
 
-/// Seed 2 Table 6, in its order: P, PV, PD, PI, PIV, P+FF.
+/// Pérez-Ubeda et al. 2020 Table 6, in its order: P, PV, PD, PI, PIV, P+FF.
 pub const TABLE6: [Table6Row; 6] = [
     Table6Row {
         law: "P",
@@ -164,7 +164,7 @@ impl Table6Row {
     }
 }
 
-/// Seed 2 Table 7's points, per law in Table 6's order, criteria in
+/// Pérez-Ubeda et al. 2020 Table 7's points, per law in Table 6's order, criteria in
 /// [`Criterion::ALL`](crate::metrics::Criterion::ALL)'s order (Mean, Std,
 /// Picks > 6 N, Picks < 4 N, Max, Min, Adjusting Gain).
 pub const TABLE7_POINTS: [[u8; 7]; 6] = [
@@ -190,7 +190,7 @@ pub const TABLE7_CELLS: [[Option<f64>; 7]; 6] = [
 /// Table 7's totals as printed (the P row's total is not printed).
 pub const TABLE7_TOTALS: [Option<f64>; 6] = [None, Some(3.60), Some(3.46), Some(4.33), Some(4.40), Some(4.37)];
 
-/// One row of seed 2 Table 8 (polishing with the pad; PIV on the velocity
+/// One row of Pérez-Ubeda et al. 2020 Table 8 (polishing with the pad; PIV on the velocity
 /// loop, or no force control).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Table8Row {
@@ -215,7 +215,7 @@ pub struct Table8Row {
     pub above: usize,
 }
 
-/// Seed 2 Table 8. The "w/o" row's printed error, 31.26 %, is not
+/// Pérez-Ubeda et al. 2020 Table 8. The "w/o" row's printed error, 31.26 %, is not
 /// `|3.4416 − 5|/5` = 31.17 %.
 pub const TABLE8: [Table8Row; 3] = [
     Table8Row {

@@ -1,4 +1,4 @@
-//! Seed 2 §6.3 (Fig. 11–12, Table 8): polishing with the flexible pad at
+//! Pérez-Ubeda et al. 2020 §6.3 (Fig. 11–12, Table 8): polishing with the flexible pad at
 //! 5 N and 10 N under PIV, and without force control.
 //!
 //! # What runs

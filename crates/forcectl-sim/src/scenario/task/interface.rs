@@ -11,7 +11,7 @@ use crate::robot::{Command, InnerLoopConfig, Mapping, Mode, compose};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Interface {
     /// [`Mode::AbsolutePosition`]: the command is the target pose, the plan
-    /// offset by `R y` ([`Command::Pose`]; seed 2 Fig. 1a, UR `movel` to an
+    /// offset by `R y` ([`Command::Pose`]; Pérez-Ubeda et al. 2020 Fig. 1a, UR `movel` to an
     /// absolute pose).
     Pose,
     /// [`Mode::IncrementalPosition`]: the command is the increment `R y`
@@ -60,7 +60,7 @@ impl Interface {
 /// T`, from the measured pose at the start), and the absolute position loop
 /// is sent `x_T ⊕ L ẋ_d`, with the lead `L = K_dx K_px⁻¹` per Cartesian
 /// axis. With the Jacobian-transpose loop `τ = Jᵀ (K_px e − K_dx ẋ)` this is
-/// exactly seed 2's PI velocity loop, eq. 25 (Cartesian form):
+/// exactly Pérez-Ubeda et al.'s PI velocity loop, eq. 25 (Cartesian form):
 ///
 /// ```text
 /// τ = Jᵀ [ K_dx (ẋ_d − ẋ) + K_px ∫ (ẋ_d − ẋ) dt ]      ∫(ẋ_d − ẋ) dt = x_T − x
@@ -71,7 +71,7 @@ impl Interface {
 /// constant for the transpose). Against a surface the integral keeps
 /// pushing while `ẋ_d ≠ 0`, so any outer law settles where its output is
 /// zero: "if the velocity control is a proportional-integral control, the
-/// force error in steady state will be zero" (seed 2 §4.4.3). This is also
+/// force error in steady state will be zero" (Pérez-Ubeda et al. 2020 §4.4.3). This is also
 /// what UR's `speedl` does: the controller turns the commanded tool speed
 /// into position set-points for its joint servos. Translations compose
 /// exactly; rotations to first order in `ẋ_d T`.

@@ -1,9 +1,9 @@
-//! The contact task of seed 2 §5.3 (Fig. 5) on a simulated robot: approach,
+//! The contact task of Pérez-Ubeda et al. 2020 §5.3 (Fig. 5) on a simulated robot: approach,
 //! impact, force tracking along a path, depart.
 //!
 //! # The task
 //!
-//! Seed 2 plans every experiment the same way: "a free movement in the
+//! Pérez-Ubeda et al. 2020 plans every experiment the same way: "a free movement in the
 //! minus Z direction with constant speed, switching to force control in the
 //! Z direction when the measured force surpassed a threshold of 1 N. The
 //! impact control consisted of a proportional gain of less value until
@@ -11,11 +11,11 @@
 //! reached, the robot started a controlled movement on the Y direction,
 //! maintaining the pressure force over the workpiece surface." [`ContactTask`]
 //! runs that task, one robot period at a time, on a [`Workcell`]: the core's
-//! [`PhaseMachine`](forcectl::PhaseMachine) decides the phase, the core's [`OuterLaw`] (seed 2
+//! [`PhaseMachine`](forcectl::PhaseMachine) decides the phase, the core's [`OuterLaw`] (Pérez-Ubeda et al. 2020
 //! Table 1) closes the force loop, and the command goes to the robot's own
 //! motion loop as a pose, an increment or a twist, according to the loop's
-//! [`Mode`](crate::robot::Mode) (seed 2 Fig. 1). A [`Path`] gives the planned poses; the task
-//! moves along it with a trapezoidal speed profile (seed 2 §5.2: "an
+//! [`Mode`](crate::robot::Mode) (Pérez-Ubeda et al. 2020 Fig. 1). A [`Path`] gives the planned poses; the task
+//! moves along it with a trapezoidal speed profile (Pérez-Ubeda et al. 2020 §5.2: "an
 //! external trapezoidal trajectory generator").
 //!
 //! # The task frame and the hybrid command
@@ -34,7 +34,7 @@
 //! −z: FSEL `−3` on the normal.
 //!
 //! Every period the command `y` (task axes, in the units of the interface)
-//! is seed 1 eq. 1, `y = S x_f + (I − S) x_p`:
+//! is Nemec & Zlajpah 1994 eq. 1, `y = S x_f + (I − S) x_p`:
 //!
 //! - `x_f`, on force axes while the law is in charge (impact, tracking): the
 //!   law's output `u`;
@@ -54,7 +54,7 @@
 //!   `v` itself.
 //!
 //! For [`Interface::Pose`] the law's output is therefore the offset of the
-//! target from the plan along the normal: `z_d = z_p + u`, seed 2 Fig. 1a
+//! target from the plan along the normal: `z_d = z_p + u`, Pérez-Ubeda et al. 2020 Fig. 1a
 //! and Table 2's `x_d` with `x_e` the surface measured from the plan. The
 //! core's [`Guard`](forcectl::Guard) then bounds the change of every force-axis command per
 //! period (`max_speed · T`, in the interface's units: m for a pose offset
@@ -84,7 +84,7 @@
 //!    damping `K_v`, which dissipates the impact, and the feed-forward
 //!    `K_ff`, which holds the static force, are kept.
 //! 5. The command `y` (above), through the guard; a force stop is an
-//!    emergency stop (seed 2 §6.1.1: "the security measures were activated,
+//!    emergency stop (Pérez-Ubeda et al. 2020 §6.1.1: "the security measures were activated,
 //!    causing an emergency stop"): the phase machine is aborted, the robot
 //!    is sent a stop (its pose held, a zero increment or twist) and the task
 //!    ends.
@@ -149,7 +149,7 @@ pub struct TaskConfig {
     /// Force reference per task axis (N, N m; pressing positive), used on
     /// force axes.
     pub force_ref: Vector6<f64>,
-    /// The outer law (seed 2 Table 1), at full gain; its limits bound `u`
+    /// The outer law (Pérez-Ubeda et al. 2020 Table 1), at full gain; its limits bound `u`
     /// in the interface's units.
     pub law: OuterLawConfig<f64, 6>,
     /// Sensor conditioning of the six channels.
@@ -177,7 +177,7 @@ pub struct TaskConfig {
     pub record_stiffness: bool,
 }
 
-/// The seed-2 contact task (see the [module docs](self)).
+/// The Pérez-Ubeda et al. 2020 contact task (see the [module docs](self)).
 #[derive(Debug)]
 pub struct ContactTask<P> {
     cfg: TaskConfig,

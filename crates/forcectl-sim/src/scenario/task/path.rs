@@ -51,7 +51,7 @@ impl Path for Line {
     }
 }
 
-/// A trapezoidal speed profile along a path (seed 2 §5.2): accelerate at
+/// A trapezoidal speed profile along a path (Pérez-Ubeda et al. 2020 §5.2): accelerate at
 /// `acceleration` up to `speed`, decelerate to stop at the path's end.
 ///
 /// ```

@@ -22,7 +22,7 @@ use crate::trace::Trace;
 /// - `command_n`: the normal's command sent (interface units: m offset, m
 ///   increment or m/s);
 /// - `u_n`: the law's output on the normal; `gain_scale`;
-/// - `kz_n_per_m`: seed 2 eq. 12's Cartesian stiffness `J⁻ᵀ K_q J⁻¹` along
+/// - `kz_n_per_m`: Pérez-Ubeda et al. 2020 eq. 12's Cartesian stiffness `J⁻ᵀ K_q J⁻¹` along
 ///   the normal at the link positions; `active_k_n`: `1 / (n C n)` with `C`
 ///   the inverse of the loop's active matrix
 ///   ([`InnerLoopConfig::active_matrix`](crate::robot::InnerLoopConfig::active_matrix): N/m for position loops, N s/m for
