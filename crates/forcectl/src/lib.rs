@@ -6,7 +6,7 @@
 //! `N` (1 for a single joint, 6 for a Cartesian task).
 //!
 //! The robot's own controller only takes position or velocity commands; an
-//! outer force loop turns the force error into such commands (Nemec & Zlajpah 1994, Nemec &
+//! outer force loop turns the force error into such commands (Nemec &
 //! Zlajpah 1994, eq. 1–3; Pérez-Ubeda et al. 2020, Fig. 1). Data flow
 //! one way through small blocks:
 //!
