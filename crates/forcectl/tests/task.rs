@@ -251,6 +251,35 @@ fn the_impact_scale_multiplies_the_loop_gain_of_every_law() {
     assert_eq!(adaptive.law().gain()[0], 2e-5);
 }
 
+/// Below full scale a Table 1 law's integral is held: a PI stepped at half
+/// scale on a constant error changes its output by half its full-scale
+/// proportional step and nothing more, while the same law at full scale
+/// integrates `K_i T e` per tick; back at full scale it integrates again.
+#[test]
+fn the_impact_scale_holds_the_integral_of_a_table_1_law() {
+    use forcectl::ScaledLaw;
+    let limits = OutputLimits { max: Vector1::new(1.0), max_rate: Vector1::new(10.0), period: T };
+    let (kp, ki) = (2e-3, 1e-2);
+    let cfg = OuterLawConfig {
+        transfer_time_constant: 1e9,
+        ..OuterLawConfig::pi(Vector1::new(kp), Vector1::new(ki), limits)
+    };
+    let mut law = OuterLaw::new(cfg).unwrap();
+    let x =
+        forcectl::OuterInput { force_ref: Vector1::new(5.0), force: Vector1::new(3.0), velocity: Vector1::new(0.0) };
+    let engaged = law.engage(&Vector1::new(0.01), &x)[0];
+    law.rescale_gain(1.0, 0.5);
+    for k in 0..20 {
+        let u = law.step(&x)[0];
+        // The transfer offset (0.01 here) decays by T/τ = 1e-11 per tick.
+        assert!((u - engaged).abs() < 1e-11, "tick {k}: {u} moved from {engaged} on a constant error");
+    }
+    law.rescale_gain(0.5, 1.0);
+    let u0 = *law.output();
+    let u1 = law.step(&x)[0];
+    assert!((u1 - u0[0] - ki * T * 2.0).abs() < 1e-12, "full scale integrates K_i T e: {}", u1 - u0[0]);
+}
+
 /// What a velocity interface tells the tick: the normal is commanded the
 /// phase's velocity, the other force axes the path.
 struct Velocity;
