@@ -3,9 +3,11 @@
 //! Every EGM cycle (4 ms, or the `\SampleRate` of `EGMActPose`) the robot
 //! sends an [`EgmRobot`](proto::EgmRobot); the sensor (forcectl) answers with
 //! an [`EgmSensor`](proto::EgmSensor) whose `planned.cartesian` is the pose
-//! to go to (position guidance, `EGMRunPose`) or an
+//! to go to (position guidance, `EGMRunPose`) or whose `planned.joints` are
+//! the joint positions (joint guidance, `EGMRunJoint`), or with an
 //! [`EgmSensorPathCorr`](proto::EgmSensorPathCorr) (path correction,
-//! `EGMMoveL` with a correction frame). The messages are
+//! `EGMMoveL` with a correction frame). The header's `mtype` tells them
+//! apart: `MSGTYPE_CORRECTION` and `MSGTYPE_PATH_CORRECTION`. The messages are
 //! `proto/egm.proto`, compiled into [`proto`] by prost in the build.
 //!
 //! Read fields: `header.seqno` (the cycle count), `header.tm` (ms),
@@ -323,6 +325,7 @@ impl RobotDecoder {
 #[derive(Debug)]
 pub struct SensorEncoder {
     guidance: proto::EgmSensor,
+    joints: proto::EgmSensor,
     path: proto::EgmSensorPathCorr,
 }
 
@@ -360,6 +363,14 @@ impl SensorEncoder {
                 }),
                 ..Default::default()
             },
+            joints: proto::EgmSensor {
+                header: Some(header(0, 0, MessageType::MsgtypeCorrection)),
+                planned: Some(proto::EgmPlanned {
+                    joints: Some(proto::EgmJoints { joints: Vec::with_capacity(6) }),
+                    ..Default::default()
+                }),
+                ..Default::default()
+            },
             path: proto::EgmSensorPathCorr {
                 header: Some(header(0, 0, MessageType::MsgtypePathCorrection)),
                 path_corr: Some(proto::EgmPathCorr::default()),
@@ -389,6 +400,23 @@ impl SensorEncoder {
             c.orient = Some(proto::EgmQuaternion { u0: orient[0], u1: orient[1], u2: orient[2], u3: orient[3] });
         }
         encode_into(&self.guidance, out)
+    }
+
+    /// Joint guidance to `joints` (deg): the message's length in `out`.
+    /// Allocation-free (the message's vector keeps its capacity).
+    pub fn joints(&mut self, seqno: u32, tm: u32, joints: &[f64; 6], out: &mut [u8]) -> Result<usize, DecodeError> {
+        if !joints.iter().all(|v| v.is_finite()) {
+            return Err(DecodeError::Field("joints not finite"));
+        }
+        if let Some(h) = self.joints.header.as_mut() {
+            h.seqno = Some(seqno);
+            h.tm = Some(tm);
+        }
+        if let Some(j) = self.joints.planned.as_mut().and_then(|p| p.joints.as_mut()) {
+            j.joints.clear();
+            j.joints.extend_from_slice(joints);
+        }
+        encode_into(&self.joints, out)
     }
 
     /// A path correction `pos` (mm, in the sensor tool frame) measured
@@ -506,6 +534,45 @@ impl RobotEncoder {
         }
         encode_into(&self.msg, out)
     }
+}
+
+/// A sensor's answer as the robot reads it (the emulator's side).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Guidance {
+    /// Position guidance: position mm, orientation u0..u3.
+    Pose([f64; 3], [f64; 4]),
+    /// Joint guidance: the first six joints, deg.
+    Joints([f64; 6]),
+    /// Path correction: the offset, mm, and its age, ms.
+    Path([f64; 3], u32),
+}
+
+/// Any answer of the sensor (the emulator's side): `(seqno, what it asks)`,
+/// by the header's `mtype`.
+pub fn decode_answer(bytes: &[u8]) -> Result<(u32, Guidance), DecodeError> {
+    use proto::egm_header::MessageType;
+    let bad = |_| DecodeError::Malformed("protobuf");
+    // Both messages start with the header (field 1).
+    let head = proto::EgmSensorPathCorr::decode(bytes).ok().and_then(|m| m.header);
+    if head.and_then(|h| h.mtype) == Some(MessageType::MsgtypePathCorrection as i32) {
+        let m = proto::EgmSensorPathCorr::decode(bytes).map_err(bad)?;
+        let seqno = m.header.and_then(|h| h.seqno).ok_or(DecodeError::Missing("header.seqno"))?;
+        let c = m.path_corr.ok_or(DecodeError::Missing("pathCorr"))?;
+        return Ok((seqno, Guidance::Path([c.pos.x, c.pos.y, c.pos.z], c.age)));
+    }
+    let msg = proto::EgmSensor::decode(bytes).map_err(bad)?;
+    let seqno = msg.header.and_then(|h| h.seqno).ok_or(DecodeError::Missing("header.seqno"))?;
+    let planned = msg.planned.ok_or(DecodeError::Missing("planned"))?;
+    if let Some(pose) = planned.cartesian {
+        let p = pose.pos.ok_or(DecodeError::Missing("planned.cartesian.pos"))?;
+        let q = pose.orient.ok_or(DecodeError::Missing("planned.cartesian.orient"))?;
+        return Ok((seqno, Guidance::Pose([p.x, p.y, p.z], [q.u0, q.u1, q.u2, q.u3])));
+    }
+    let j = planned.joints.ok_or(DecodeError::Missing("planned.cartesian or planned.joints"))?.joints;
+    if j.len() < 6 {
+        return Err(DecodeError::Missing("planned.joints: six values"));
+    }
+    Ok((seqno, Guidance::Joints(std::array::from_fn(|i| j[i]))))
 }
 
 /// The target pose of a sensor's answer (the emulator's side): `(seqno,
@@ -631,6 +698,37 @@ mod tests {
             prop_assert_eq!(v.joints.as_slice(), &j[..]);
             prop_assert_eq!(v.force.count, if f.is_some() { 6 } else { 0 });
             for i in 0..16 { prop_assert_eq!(v.dnum.values[i] != 0.0, (inputs >> i) & 1 == 1); }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn joint_guidance_round_trips(seqno in any::<u32>(), tm in any::<u32>(),
+                                      j in prop::array::uniform6(-400.0..400.0f64)) {
+            let mut out = [0u8; 256];
+            let mut enc = SensorEncoder::new();
+            // Twice through one encoder: the kept vector is refilled, not appended to.
+            enc.joints(seqno.wrapping_sub(1), tm, &[0.0; 6], &mut out).unwrap();
+            let n = enc.joints(seqno, tm, &j, &mut out).unwrap();
+            prop_assert_eq!(decode_answer(&out[..n]), Ok((seqno, Guidance::Joints(j))));
+            let m = proto::EgmSensor::decode(&out[..n]).unwrap();
+            prop_assert_eq!(m.planned.unwrap().joints.unwrap().joints, j.to_vec());
+        }
+
+        #[test]
+        fn path_corrections_round_trip(seqno in any::<u32>(), pos in prop::array::uniform3(-1e3..1e3f64),
+                                       age in any::<u32>()) {
+            let mut out = [0u8; 256];
+            let n = SensorEncoder::new().path_correction(seqno, 0, &pos, age, &mut out).unwrap();
+            prop_assert_eq!(decode_answer(&out[..n]), Ok((seqno, Guidance::Path(pos, age))));
+        }
+
+        #[test]
+        fn any_answer_decodes_as_its_kind(seqno in any::<u32>(), pos in prop::array::uniform3(-1e4..1e4f64),
+                                          q in prop::array::uniform4(-1.0..1.0f64)) {
+            let mut out = [0u8; 256];
+            let n = SensorEncoder::new().pose(seqno, 0, &pos, &q, &mut out).unwrap();
+            prop_assert_eq!(decode_answer(&out[..n]), Ok((seqno, Guidance::Pose(pos, q))));
         }
     }
 

@@ -15,7 +15,8 @@
 
 use std::time::{Duration, Instant};
 
-use nalgebra::Isometry3;
+use forcectl_model::Chain;
+use nalgebra::{Isometry3, SVector};
 
 use crate::netft::{Command, Record, Request, Scale};
 use crate::transport::Peer;
@@ -55,27 +56,90 @@ pub trait RobotSide {
         bytes: &[u8],
         commanded: &Isometry3<f64>,
     ) -> Result<(Isometry3<f64>, Option<u64>), DecodeError>;
+    /// The answer last decoded is the one the robot follows.
+    fn accept(&mut self) {}
+    /// Commands the robot was given with a joint beyond its limits (an arm
+    /// model is needed to know: 0 without one).
+    fn beyond_limits(&self) -> u64 {
+        0
+    }
+}
+
+/// The commanded joints of a robot taking joint corrections: its arm
+/// model, the joints it follows, and the commands beyond the limits.
+#[derive(Debug)]
+pub struct JointFollower {
+    chain: Chain<f64, 6>,
+    base: Isometry3<f64>,
+    q: Option<SVector<f64, 6>>,
+    pending: Option<SVector<f64, 6>>,
+    /// Accepted commands with a joint outside its limits.
+    pub beyond_limits: u64,
+}
+
+impl JointFollower {
+    /// Follows joints of `chain` (flange at its tip).
+    pub fn new(chain: Chain<f64, 6>) -> Self {
+        Self { chain, base: Isometry3::identity(), q: None, pending: None, beyond_limits: 0 }
+    }
+
+    /// The robot shows `s`: the first one starts the commanded joints.
+    fn show(&mut self, s: &SimState) {
+        if self.q.is_none() {
+            let q = SVector::from(s.joints);
+            self.base = s.flange * self.chain.fk_tip(&q).inverse();
+            self.q = Some(q);
+        }
+    }
+
+    /// The flange pose of `q` (rad), kept as the pending command.
+    fn go(&mut self, q: SVector<f64, 6>) -> Result<Isometry3<f64>, DecodeError> {
+        if !q.iter().all(|v| v.is_finite()) {
+            return Err(DecodeError::Field("joints not finite"));
+        }
+        self.pending = Some(q);
+        Ok(self.base * self.chain.fk_tip(&q))
+    }
+
+    fn accept(&mut self) {
+        if let Some(q) = self.pending.take() {
+            self.beyond_limits += u64::from(!self.chain.within_limits(&q));
+            self.q = Some(q);
+        }
+    }
 }
 
 /// KUKA RSI's robot side: IPOC counts the period in ms from `ipoc0`;
-/// `RKorr` is applied as a relative correction in the base frame.
+/// `RKorr` is applied as a relative correction in the base frame, `AKorr`
+/// (with an arm model, [`RsiRobot::with_arm`]) as relative axis
+/// corrections in deg.
 #[derive(Debug)]
 pub struct RsiRobot {
     sen_type: rsi::SenType,
     decoder: rsi::SensorDecoder,
     period_ms: u64,
     ipoc0: u64,
+    arm: Option<JointFollower>,
 }
 
 impl RsiRobot {
-    /// Answers of type `sen_type` expected, `period_ms` per cycle.
+    /// Answers of type `sen_type` expected, `period_ms` per cycle; `RKorr` only.
     pub fn new(sen_type: rsi::SenType, period_ms: u64) -> Self {
-        Self { sen_type, decoder: rsi::SensorDecoder::new(), period_ms, ipoc0: 1_000_000 }
+        Self { sen_type, decoder: rsi::SensorDecoder::new(), period_ms, ipoc0: 1_000_000, arm: None }
+    }
+
+    /// The same, taking `AKorr` too, with the arm `chain`.
+    pub fn with_arm(mut self, chain: Chain<f64, 6>) -> Self {
+        self.arm = Some(JointFollower::new(chain));
+        self
     }
 }
 
 impl RobotSide for RsiRobot {
     fn encode(&mut self, k: u64, s: &SimState, out: &mut [u8]) -> Result<usize, DecodeError> {
+        if let Some(a) = self.arm.as_mut() {
+            a.show(s);
+        }
         let msg = rsi::RobotMessage {
             ipoc: self.seq(k),
             rist: pose::to_xyzabc(&s.flange),
@@ -96,25 +160,72 @@ impl RobotSide for RsiRobot {
         commanded: &Isometry3<f64>,
     ) -> Result<(Isometry3<f64>, Option<u64>), DecodeError> {
         let m = self.decoder.decode(bytes, &self.sen_type)?;
-        let rsi::Korr::Cartesian(k) = m.korr else {
-            return Err(DecodeError::Field("AKorr: the emulator takes RKorr"));
-        };
-        let step = pose::from_xyzabc(&k);
-        let (dt, dr) = pose::base_step(&Isometry3::identity(), &step);
-        Ok((pose::apply_base_step(commanded, &dt, &dr), Some(m.ipoc)))
+        match (m.korr, self.arm.as_mut()) {
+            (rsi::Korr::Cartesian(k), _) => {
+                let step = pose::from_xyzabc(&k);
+                let (dt, dr) = pose::base_step(&Isometry3::identity(), &step);
+                Ok((pose::apply_base_step(commanded, &dt, &dr), Some(m.ipoc)))
+            }
+            (rsi::Korr::Axis(k), Some(a)) => {
+                let q = a.q.ok_or(DecodeError::Field("AKorr before the first packet"))?;
+                let flange = a.go(q + SVector::from(k.map(f64::to_radians)))?;
+                Ok((flange, Some(m.ipoc)))
+            }
+            (rsi::Korr::Axis(_), None) => Err(DecodeError::Field("AKorr: the emulator has no arm model")),
+        }
+    }
+
+    fn accept(&mut self) {
+        if let Some(a) = self.arm.as_mut() {
+            a.accept();
+        }
+    }
+
+    fn beyond_limits(&self) -> u64 {
+        self.arm.as_ref().map_or(0, |a| a.beyond_limits)
     }
 }
 
-/// ABB EGM's robot side: position guidance.
+/// ABB EGM's robot side: position guidance (`EGMRunPose`), joint guidance
+/// (`EGMRunJoint`, with an arm model) or path correction (`EGMMoveL` on a
+/// path that stands at the first pose shown, the correction in that pose's
+/// tool frame); answers of another kind are refused, as the robot's
+/// running instruction does.
 #[derive(Debug, Default)]
 pub struct EgmRobot {
     encoder: egm::RobotEncoder,
     /// Send the force channels in `measuredForce`.
     pub force_in_packet: bool,
+    mode: EgmMode,
+    arm: Option<JointFollower>,
+    origin: Option<Isometry3<f64>>,
+}
+
+/// What an EGM robot's RAPID program runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EgmMode {
+    /// `EGMRunPose`.
+    #[default]
+    Pose,
+    /// `EGMRunJoint`.
+    Joint,
+    /// `EGMMoveL` with path correction.
+    Path,
+}
+
+impl EgmRobot {
+    /// A robot running `mode`; joint guidance needs the arm `chain`.
+    pub fn new(mode: EgmMode, chain: Option<Chain<f64, 6>>) -> Self {
+        Self { mode, arm: chain.map(JointFollower::new), ..Self::default() }
+    }
 }
 
 impl RobotSide for EgmRobot {
     fn encode(&mut self, k: u64, s: &SimState, out: &mut [u8]) -> Result<usize, DecodeError> {
+        if let Some(a) = self.arm.as_mut() {
+            a.show(s);
+        }
+        self.origin.get_or_insert(s.flange);
         let (position, orientation) = pose::to_egm(&s.flange);
         let frame = egm::RobotFrame {
             seqno: k as u32,
@@ -133,9 +244,36 @@ impl RobotSide for EgmRobot {
     }
 
     fn decode(&mut self, bytes: &[u8], _: &Isometry3<f64>) -> Result<(Isometry3<f64>, Option<u64>), DecodeError> {
-        let (_, p, q) = egm::decode_guidance(bytes)?;
-        let target = pose::from_egm(&p, &q).ok_or(DecodeError::Field("planned.cartesian"))?;
+        let (_, g) = egm::decode_answer(bytes)?;
+        let target = match (self.mode, g) {
+            (EgmMode::Pose, egm::Guidance::Pose(p, q)) => {
+                pose::from_egm(&p, &q).ok_or(DecodeError::Field("planned.cartesian"))?
+            }
+            (EgmMode::Joint, egm::Guidance::Joints(j)) => {
+                let a = self.arm.as_mut().ok_or(DecodeError::Field("planned.joints: the emulator has no arm model"))?;
+                a.go(SVector::from(j.map(f64::to_radians)))?
+            }
+            (EgmMode::Path, egm::Guidance::Path(c, _)) => {
+                let o = self.origin.ok_or(DecodeError::Field("pathCorr before the first packet"))?;
+                let offset = nalgebra::Vector3::new(c[0], c[1], c[2]) * pose::MM;
+                if !offset.iter().all(|v| v.is_finite()) {
+                    return Err(DecodeError::Field("pathCorr not finite"));
+                }
+                Isometry3::from_parts((o.translation.vector + o.rotation * offset).into(), o.rotation)
+            }
+            _ => return Err(DecodeError::Field("an answer of another kind than the running EGM instruction")),
+        };
         Ok((target, None))
+    }
+
+    fn accept(&mut self) {
+        if let Some(a) = self.arm.as_mut() {
+            a.accept();
+        }
+    }
+
+    fn beyond_limits(&self) -> u64 {
+        self.arm.as_ref().map_or(0, |a| a.beyond_limits)
     }
 }
 
@@ -179,6 +317,8 @@ pub struct Report {
     pub broke_off: bool,
     /// The largest per-cycle translation of the commanded pose, nm.
     pub max_step_nm: u64,
+    /// Joint commands beyond the arm's limits (robot sides with an arm model).
+    pub beyond_limits: u64,
 }
 
 /// The emulator's set-up.
@@ -303,6 +443,7 @@ impl Emulator {
             while self.robot.recv_until(end, false)? {
                 match side.decode(self.robot.data(), &new_cmd) {
                     Ok((target, seq)) if seq.is_none_or(|q| q == want) => {
+                        side.accept();
                         new_cmd = target;
                         got = true;
                         // EGM: the newest answer counts; RSI: one per IPOC.
@@ -340,6 +481,7 @@ impl Emulator {
                 }
             }
         }
+        report.beyond_limits = side.beyond_limits();
         Ok(report)
     }
 }

@@ -8,6 +8,9 @@
 //! - [`egm`]: ABB Externally Guided Motion, protobuf over UDP, 4 ms;
 //! - [`netft`]: the ATI Net F/T's RDT stream, UDP port 49152.
 //!
+//! [`posture`] keeps the corrections inside the arm's joint limits and away
+//! from singular poses, from its URDF.
+//!
 //! The driver loop and the robot emulators build on these codecs.
 
 pub mod egm;
@@ -15,6 +18,7 @@ pub mod emulate;
 pub mod link;
 pub mod netft;
 pub mod pose;
+pub mod posture;
 pub mod rsi;
 pub mod stats;
 pub mod transport;

@@ -22,6 +22,10 @@
 //! | sensor jumps | a channel changes by more than `sensor_jump` between samples | [`Fault::SensorJump`] (stop) |
 //! | correction too large | a step beyond `max_step` per cycle | the step is cut to `max_step` (the robot slows) |
 //! | correction too far | the flange more than `max_offset` from where the link started | [`Fault::CorrectionLimit`] (stop) |
+//! | joint limit near | a joint within `joint_slow` of a limit it moves towards ([`PostureGuard`]) | the step is scaled down (the robot slows) |
+//! | joint limit reached | the step would end within `joint_stop` of the limit | [`Fault::JointLimit`] (stop; the step is not sent) |
+//! | singular pose near | the manipulability below `manipulability_slow` and falling | the step is scaled down (the robot slows) |
+//! | singular pose reached | the step would end below `manipulability_stop` | [`Fault::Singular`] (stop; the step is not sent) |
 //!
 //! "Stop" means: [`Link::receive`] or [`Link::answer`] returns the fault; the
 //! caller then calls [`Link::stop`], which answers the robot's next packets
@@ -35,6 +39,7 @@ use std::time::{Duration, Instant};
 use nalgebra::Isometry3;
 
 use crate::netft::{Command, Record, Request, Scale};
+use crate::posture::PostureGuard;
 use crate::stats::Latency;
 use crate::transport::Peer;
 use crate::{ConfigError, DecodeError, egm, pose, rsi};
@@ -72,43 +77,94 @@ impl Default for StepLimits {
     }
 }
 
+/// The answer of one cycle, as the link hands it to the [`Interface`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Answer<'a> {
+    /// The flange pose commanded until now, the robot's base frame.
+    pub commanded: &'a Isometry3<f64>,
+    /// The flange pose to command now (already limited by the link), or a
+    /// hold (`None`).
+    pub target: Option<&'a Isometry3<f64>>,
+    /// With the arm's model ([`PostureGuard`]): the commanded joints before
+    /// and after this answer (equal on a hold), rad.
+    pub joints: Option<(&'a [f64; 6], &'a [f64; 6])>,
+}
+
 /// A robot protocol, the driver's side.
 pub trait Interface {
     /// Its name.
     fn name(&self) -> &'static str;
+    /// The correction it sends.
+    fn correction(&self) -> Correction;
     /// The increment of the sequence per cycle.
     fn seq_step(&self) -> u64;
     /// The robot's packet.
     fn decode(&mut self, bytes: &[u8]) -> Result<RobotState, DecodeError>;
-    /// The answer to the cycle of `state`: the commanded flange pose moves
-    /// to `target` (already limited by the link), or holds (`None`).
-    fn encode(
-        &mut self,
-        state: &RobotState,
-        commanded: &Isometry3<f64>,
-        target: Option<&Isometry3<f64>>,
-        out: &mut [u8],
-    ) -> Result<usize, DecodeError>;
+    /// The answer to the cycle of `state`.
+    fn encode(&mut self, state: &RobotState, answer: &Answer<'_>, out: &mut [u8]) -> Result<usize, DecodeError>;
 }
 
-/// KUKA RSI, relative Cartesian corrections (`RKorr`) in the base frame.
+/// The correction a link sends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Correction {
+    /// RSI `RKorr`: the flange's step per cycle, X Y Z A B C in the base frame.
+    Cartesian,
+    /// RSI `AKorr`: the joints' step per cycle, A1..A6 (needs the arm's model).
+    Axis,
+    /// EGM position guidance, `planned.cartesian`: the flange pose (`EGMRunPose`).
+    Pose,
+    /// EGM joint guidance, `planned.joints`: the joint positions (`EGMRunJoint`; needs the arm's model).
+    Joint,
+    /// EGM path correction, `EgmSensorPathCorr`: the flange's offset from
+    /// where the link started, in that pose's tool frame (`EGMMoveL` with
+    /// `EGMActMove \PathCorr`); the robot's path keeps its orientation.
+    Path,
+}
+
+impl Correction {
+    /// Whether it is written in joints (the link needs the arm's model).
+    pub fn in_joints(self) -> bool {
+        matches!(self, Correction::Axis | Correction::Joint)
+    }
+}
+
+fn joint_answer<'a>(a: &Answer<'a>) -> Result<&'a [f64; 6], DecodeError> {
+    let (from, to) = a.joints.ok_or(DecodeError::Missing("commanded joints (the link has no arm model)"))?;
+    Ok(if a.target.is_some() { to } else { from })
+}
+
+/// KUKA RSI: relative Cartesian corrections (`RKorr`) in the base frame, or
+/// axis corrections (`AKorr`).
 #[derive(Debug)]
 pub struct Rsi {
     decoder: rsi::RobotDecoder,
     sen_type: rsi::SenType,
     ipoc_step: u64,
+    axis: bool,
 }
 
 impl Rsi {
-    /// Answers of type `sen_type`, the robot's IPOC counting `period_ms` per cycle.
+    /// Answers of type `sen_type` with `RKorr`, the robot's IPOC counting
+    /// `period_ms` per cycle.
     pub fn new(sen_type: rsi::SenType, period_ms: u64) -> Self {
-        Self { decoder: rsi::RobotDecoder::new(), sen_type, ipoc_step: period_ms.max(1) }
+        Self { decoder: rsi::RobotDecoder::new(), sen_type, ipoc_step: period_ms.max(1), axis: false }
+    }
+
+    /// The same with axis corrections (`AKorr`, the RSI context's AXISCORR
+    /// object in relative mode, deg) in place of `RKorr`.
+    pub fn axis(mut self) -> Self {
+        self.axis = true;
+        self
     }
 }
 
 impl Interface for Rsi {
     fn name(&self) -> &'static str {
         "rsi"
+    }
+
+    fn correction(&self) -> Correction {
+        if self.axis { Correction::Axis } else { Correction::Cartesian }
     }
 
     fn seq_step(&self) -> u64 {
@@ -126,48 +182,72 @@ impl Interface for Rsi {
         })
     }
 
-    fn encode(
-        &mut self,
-        state: &RobotState,
-        commanded: &Isometry3<f64>,
-        target: Option<&Isometry3<f64>>,
-        out: &mut [u8],
-    ) -> Result<usize, DecodeError> {
-        let korr = match target {
-            None => [0.0; 6],
-            Some(t) => {
-                // The step as a pose whose X Y Z A B C are the correction.
-                let (dt, dr) = pose::base_step(commanded, t);
-                let step = pose::apply_base_step(&Isometry3::identity(), &dt, &dr);
-                pose::to_xyzabc(&step)
-            }
+    fn encode(&mut self, state: &RobotState, answer: &Answer<'_>, out: &mut [u8]) -> Result<usize, DecodeError> {
+        let korr = if self.axis {
+            let to = joint_answer(answer)?;
+            let from = answer.joints.map_or(to, |j| j.0);
+            rsi::Korr::Axis(std::array::from_fn(|i| (to[i] - from[i]).to_degrees()))
+        } else {
+            rsi::Korr::Cartesian(match answer.target {
+                None => [0.0; 6],
+                Some(t) => {
+                    // The step as a pose whose X Y Z A B C are the correction.
+                    let (dt, dr) = pose::base_step(answer.commanded, t);
+                    let step = pose::apply_base_step(&Isometry3::identity(), &dt, &dr);
+                    pose::to_xyzabc(&step)
+                }
+            })
         };
-        rsi::encode_sensor(
-            &rsi::SensorMessage { korr: rsi::Korr::Cartesian(korr), ipoc: state.seq },
-            &self.sen_type,
-            out,
-        )
+        rsi::encode_sensor(&rsi::SensorMessage { korr, ipoc: state.seq }, &self.sen_type, out)
     }
 }
 
-/// ABB EGM position guidance (`planned.cartesian`).
-#[derive(Debug, Default)]
+/// ABB EGM: position guidance (`planned.cartesian`), joint guidance
+/// (`planned.joints`) or path correction (`EgmSensorPathCorr`).
+#[derive(Debug)]
 pub struct Egm {
     decoder: egm::RobotDecoder,
     encoder: egm::SensorEncoder,
     seqno: u32,
+    mode: Correction,
+    origin: Option<Isometry3<f64>>,
+}
+
+impl Default for Egm {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl Egm {
-    /// A fresh interface.
+    /// Position guidance.
     pub fn new() -> Self {
-        Self::default()
+        Self {
+            decoder: egm::RobotDecoder,
+            encoder: egm::SensorEncoder::new(),
+            seqno: 0,
+            mode: Correction::Pose,
+            origin: None,
+        }
+    }
+
+    /// `correction`: [`Correction::Pose`], [`Correction::Joint`] or
+    /// [`Correction::Path`] (the others are RSI's: refused naming them).
+    pub fn with(correction: Correction) -> Result<Self, ConfigError> {
+        match correction {
+            Correction::Pose | Correction::Joint | Correction::Path => Ok(Self { mode: correction, ..Self::new() }),
+            c => Err(ConfigError::new("correction", &format!("{c:?}"), "pose, joint or path on EGM")),
+        }
     }
 }
 
 impl Interface for Egm {
     fn name(&self) -> &'static str {
         "egm"
+    }
+
+    fn correction(&self) -> Correction {
+        self.mode
     }
 
     fn seq_step(&self) -> u64 {
@@ -192,17 +272,26 @@ impl Interface for Egm {
         Ok(RobotState { seq: u64::from(seq), flange, joints, inputs, force })
     }
 
-    fn encode(
-        &mut self,
-        state: &RobotState,
-        commanded: &Isometry3<f64>,
-        target: Option<&Isometry3<f64>>,
-        out: &mut [u8],
-    ) -> Result<usize, DecodeError> {
-        let goal = target.unwrap_or(commanded);
-        let (p, q) = pose::to_egm(goal);
+    fn encode(&mut self, state: &RobotState, answer: &Answer<'_>, out: &mut [u8]) -> Result<usize, DecodeError> {
+        let goal = answer.target.unwrap_or(answer.commanded);
         self.seqno = self.seqno.wrapping_add(1);
-        self.encoder.pose(self.seqno, state.seq as u32, &p, &q, out)
+        let tm = state.seq as u32;
+        match self.mode {
+            Correction::Joint => {
+                let q = joint_answer(answer)?.map(f64::to_degrees);
+                self.encoder.joints(self.seqno, tm, &q, out)
+            }
+            Correction::Path => {
+                let origin = *self.origin.get_or_insert(*answer.commanded);
+                let offset = origin.rotation.inverse() * (goal.translation.vector - origin.translation.vector);
+                let mm = offset / pose::MM;
+                self.encoder.path_correction(self.seqno, tm, &[mm.x, mm.y, mm.z], 0, out)
+            }
+            _ => {
+                let (p, q) = pose::to_egm(goal);
+                self.encoder.pose(self.seqno, tm, &p, &q, out)
+            }
+        }
     }
 }
 
@@ -234,6 +323,24 @@ pub enum Fault {
     Io(std::io::ErrorKind),
     /// The operator stopped the run (Ctrl-C).
     Interrupted,
+    /// The step would bring joint `joint` (0-based) to `position`, inside
+    /// the stop margin of its limit `limit` (rad).
+    JointLimit {
+        /// The joint, 0-based.
+        joint: usize,
+        /// Where the step would put it, rad.
+        position: f64,
+        /// The limit it moves towards, rad.
+        limit: f64,
+    },
+    /// The step would bring the arm to a manipulability of `manipulability`
+    /// (m³), below the stop threshold `stop`.
+    Singular {
+        /// After the step, m³.
+        manipulability: f64,
+        /// The threshold, m³.
+        stop: f64,
+    },
 }
 
 impl fmt::Display for Fault {
@@ -253,6 +360,18 @@ impl fmt::Display for Fault {
             Fault::SensorStatus(s) => write!(f, "sensor status 0x{s:08x}: the sensor reports a fault"),
             Fault::Io(k) => write!(f, "network: {k}"),
             Fault::Interrupted => f.write_str("interrupted by the operator"),
+            Fault::JointLimit { joint, position, limit } => write!(
+                f,
+                "joint limit: joint {} would go to {:.2} deg, {:.2} deg from its limit {:.2} deg",
+                joint + 1,
+                position.to_degrees(),
+                (limit - position).abs().to_degrees(),
+                limit.to_degrees()
+            ),
+            Fault::Singular { manipulability, stop } => write!(
+                f,
+                "singular pose: the manipulability would fall to {manipulability:.3e} m^3, below {stop:.3e} m^3"
+            ),
         }
     }
 }
@@ -352,6 +471,8 @@ pub struct Counters {
     pub sensor_samples: u64,
     /// Corrections cut to the per-cycle limit.
     pub limited: u64,
+    /// Corrections scaled down near a joint limit or a singular pose.
+    pub slowed: u64,
 }
 
 /// The newest sample of an ATI Net F/T stream.
@@ -448,6 +569,7 @@ pub struct Link<I> {
     answered: bool,
     malformed_run: u32,
     late_run: u32,
+    posture: Option<PostureGuard>,
     /// What happened.
     pub counters: Counters,
     /// Receive-to-send latency and deadline misses.
@@ -456,9 +578,24 @@ pub struct Link<I> {
 
 impl<I: Interface> Link<I> {
     /// A link to the robot through `robot`, with the force from `sensor`
-    /// (its stream is started here) or from the robot's packets.
-    pub fn new(interface: I, robot: Peer, sensor: Option<NetFt>, cfg: LinkConfig) -> Result<Self, ConfigError> {
+    /// (its stream is started here) or from the robot's packets, the
+    /// posture kept inside the arm's limits by `posture` (required for
+    /// corrections in joints).
+    pub fn new(
+        interface: I,
+        robot: Peer,
+        sensor: Option<NetFt>,
+        cfg: LinkConfig,
+        posture: Option<PostureGuard>,
+    ) -> Result<Self, ConfigError> {
         cfg.check()?;
+        if interface.correction().in_joints() && posture.is_none() {
+            return Err(ConfigError::new(
+                "posture",
+                "none",
+                "the arm's model (a PostureGuard): axis and joint corrections are computed from it",
+            ));
+        }
         if let Some(s) = &sensor {
             // A failed start shows as a silent sensor.
             let _ = s.request(Command::StartRealtime);
@@ -479,6 +616,7 @@ impl<I: Interface> Link<I> {
             answered: true,
             malformed_run: 0,
             late_run: 0,
+            posture,
             counters: Counters::default(),
             latency: Latency::default(),
         })
@@ -494,16 +632,28 @@ impl<I: Interface> Link<I> {
         &self.cfg
     }
 
+    /// The posture guard, if the link has the arm's model.
+    pub fn posture(&self) -> Option<&PostureGuard> {
+        self.posture.as_ref()
+    }
+
     /// Datagrams from other senders, dropped.
     pub fn strangers(&self) -> u64 {
         self.robot.strangers + self.sensor.as_ref().map_or(0, |s| s.peer.strangers)
     }
 
-    fn send_answer(&mut self, state: &RobotState, target: Option<&Isometry3<f64>>) -> Result<(), Fault> {
-        let n = self
-            .interface
-            .encode(state, &self.commanded.clone(), target, &mut self.out[..])
-            .map_err(|e| Fault::Malformed(0, e))?;
+    /// Sends the answer to `state`: `target` with the joints before and
+    /// after it, `joints` (`None`: the guard's commanded joints, held).
+    fn send_answer(
+        &mut self,
+        state: &RobotState,
+        target: Option<&Isometry3<f64>>,
+        joints: Option<(&[f64; 6], &[f64; 6])>,
+    ) -> Result<(), Fault> {
+        let held = self.posture.as_ref().map(PostureGuard::joints);
+        let answer =
+            Answer { commanded: &self.commanded, target, joints: joints.or_else(|| held.as_ref().map(|q| (q, q))) };
+        let n = self.interface.encode(state, &answer, &mut self.out[..]).map_err(|e| Fault::Malformed(0, e))?;
         self.robot.send(&self.out[..n]).map_err(|e| Fault::Io(e.kind()))
     }
 
@@ -515,7 +665,7 @@ impl<I: Interface> Link<I> {
             && let Some(c) = self.cycle
         {
             // The previous cycle was not answered: hold it now.
-            self.send_answer(&c.state, None)?;
+            self.send_answer(&c.state, None, None)?;
             self.answered = true;
         }
         // Each pass consumes one datagram or ends at the silence deadline.
@@ -546,7 +696,7 @@ impl<I: Interface> Link<I> {
                 let d = state.seq.wrapping_sub(prev.state.seq);
                 if d == 0 {
                     self.counters.duplicates += 1;
-                    self.send_answer(&state, None)?;
+                    self.send_answer(&state, None, None)?;
                     continue;
                 }
                 if d > u64::MAX / 2 {
@@ -561,6 +711,9 @@ impl<I: Interface> Link<I> {
             } else {
                 self.start = Some(state.flange);
                 self.commanded = state.flange;
+                if let Some(p) = self.posture.as_mut() {
+                    p.begin(&state.joints, &state.flange);
+                }
             }
             self.last_valid = now;
             self.received = Some(now);
@@ -613,7 +766,7 @@ impl<I: Interface> Link<I> {
             return Ok(());
         }
         let start = self.start.unwrap_or(c.state.flange);
-        let goal = match target {
+        let mut goal = match target {
             Some(t) if !self.hold => Some(self.limit(t)),
             _ => None,
         };
@@ -623,7 +776,17 @@ impl<I: Interface> Link<I> {
                 return Err(Fault::CorrectionLimit(off));
             }
         }
-        self.send_answer(&c.state, goal.as_ref())?;
+        let mut admitted = None;
+        if let (Some(g), Some(p)) = (goal.as_mut(), self.posture.as_mut()) {
+            // The guard's fault leaves the guard where it was: nothing is sent.
+            let a = p.admit(&self.commanded, g)?;
+            if a.scale < 1.0 {
+                self.counters.slowed += 1;
+                *g = a.target;
+            }
+            admitted = Some(a);
+        }
+        self.send_answer(&c.state, goal.as_ref(), admitted.as_ref().map(|a| (&a.from, &a.to)))?;
         if let Some(g) = goal {
             self.commanded = g;
         }
@@ -666,7 +829,7 @@ impl<I: Interface> Link<I> {
         let mut sent = 0;
         if !self.answered
             && let Some(c) = self.cycle
-            && self.send_answer(&c.state, None).is_ok()
+            && self.send_answer(&c.state, None, None).is_ok()
         {
             self.answered = true;
             sent += 1;
@@ -676,7 +839,7 @@ impl<I: Interface> Link<I> {
             match self.robot.recv_until(end, false) {
                 Ok(true) => {
                     if let Ok(state) = self.interface.decode(self.robot.data())
-                        && self.send_answer(&state, None).is_ok()
+                        && self.send_answer(&state, None, None).is_ok()
                     {
                         sent += 1;
                     }

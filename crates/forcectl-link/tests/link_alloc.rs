@@ -73,7 +73,7 @@ fn run<I: Interface>(interface: I, mut side: Box<dyn RobotSide + Send>, base: u1
     cfg.sensor_stop = Duration::from_secs(2);
     cfg.silence = Duration::from_secs(2);
     let netft = sensor.then(|| NetFt::new(Peer::bind(addr(base + 3), sensor_addr).unwrap(), Scale::default()));
-    let mut link = Link::new(interface, Peer::bind(drive, robot).unwrap(), netft, cfg).unwrap();
+    let mut link = Link::new(interface, Peer::bind(drive, robot).unwrap(), netft, cfg, None).unwrap();
     let mut allocations = 0;
     let mut cycles = 0;
     for k in 0..CYCLES {

@@ -16,12 +16,13 @@ use std::time::Duration;
 
 use forcectl_cli::program::exec::step;
 use forcectl_cli::program::{CellSpec, Interpreter, NullLogger, RunConfig, Status, check, parse};
-use forcectl_link::link::{Egm, Interface, Link, LinkConfig, NetFt, Rsi, StepLimits};
+use forcectl_link::link::{Correction, Egm, Interface, Link, LinkConfig, NetFt, Rsi, StepLimits};
 use forcectl_link::netft::Scale;
+use forcectl_link::posture::{PostureConfig, PostureGuard};
 use forcectl_link::rsi::SenType;
 use forcectl_link::transport::Peer;
 
-use super::link_cell::{Cell, LinkRobot, Model, Spec};
+use super::link_cell::{Cell, LinkRobot, Model, Spec, arm_chain};
 use crate::error::CliError;
 
 /// The robot interface.
@@ -31,6 +32,39 @@ pub(crate) enum RobotArg {
     Rsi,
     /// ABB Externally Guided Motion: protobuf over UDP, position guidance.
     Egm,
+}
+
+/// The correction the link sends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum CorrectionArg {
+    /// The flange pose: RSI RKorr (relative, base frame), EGM position guidance (EGMRunPose).
+    Cartesian,
+    /// The joints: RSI AKorr (relative, deg), EGM joint guidance (EGMRunJoint); from the cell's arm model.
+    Joint,
+    /// EGM path correction (EGMMoveL with \PathCorr): the flange's offset from where the run started.
+    Path,
+}
+
+impl CorrectionArg {
+    /// The link's correction on `robot`, or why there is none.
+    pub(crate) fn on(self, robot: RobotArg) -> Result<Correction, CliError> {
+        match (robot, self) {
+            (RobotArg::Rsi, CorrectionArg::Cartesian) => Ok(Correction::Cartesian),
+            (RobotArg::Rsi, CorrectionArg::Joint) => Ok(Correction::Axis),
+            (RobotArg::Egm, CorrectionArg::Cartesian) => Ok(Correction::Pose),
+            (RobotArg::Egm, CorrectionArg::Joint) => Ok(Correction::Joint),
+            (RobotArg::Egm, CorrectionArg::Path) => Ok(Correction::Path),
+            (RobotArg::Rsi, CorrectionArg::Path) => {
+                Err(CliError::Usage("--correction path: RSI has no path correction; give cartesian or joint".into()))
+            }
+        }
+    }
+}
+
+fn parse_pair(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s.split_once(',').ok_or_else(|| format!("'{s}': expected SLOW,STOP"))?;
+    let num = |x: &str| x.trim().parse::<f64>().map_err(|_| format!("'{x}' is not a number"));
+    Ok((num(a)?, num(b)?))
 }
 
 /// Arguments of `forcectl drive`.
@@ -85,6 +119,17 @@ pub(crate) struct DriveArgs {
     /// Largest distance of the flange from where the run started, mm (beyond: stop with a fault).
     #[arg(long, value_name = "MM", default_value_t = 500.0)]
     pub(crate) max_offset: f64,
+    /// What the answers carry.
+    #[arg(long, value_enum, default_value = "cartesian")]
+    pub(crate) correction: CorrectionArg,
+    /// Within SLOW deg of a joint limit (the cell's URDF) corrections towards it slow down; one that would bring
+    /// the joint within STOP deg stops the run.
+    #[arg(long, value_name = "SLOW,STOP", default_value = "10,2", value_parser = parse_pair)]
+    pub(crate) joint_margins: (f64, f64),
+    /// Below a manipulability of SLOW m^3 (Yoshikawa's sqrt(det(J J^T)), the cell's URDF) corrections that lower it
+    /// slow down; one that would bring it below STOP stops the run.
+    #[arg(long, value_name = "SLOW,STOP", default_value = "2e-3,5e-4", value_parser = parse_pair)]
+    pub(crate) manipulability: (f64, f64),
     /// Print the program --hold generates and exit.
     #[arg(long, requires = "hold")]
     pub(crate) print_program: bool,
@@ -175,6 +220,15 @@ pub(crate) fn run(args: &DriveArgs) -> Result<(), CliError> {
         max_rotation: args.max_turn.to_radians() * t,
         max_offset: args.max_offset * 1e-3,
     };
+    let correction = args.correction.on(args.robot)?;
+    let posture = PostureConfig {
+        joint_slow: args.joint_margins.0.to_radians(),
+        joint_stop: args.joint_margins.1.to_radians(),
+        manipulability_slow: args.manipulability.0,
+        manipulability_stop: args.manipulability.1,
+    };
+    let posture = PostureGuard::new(arm_chain(args.model)?, posture)
+        .map_err(|e| CliError::Usage(format!("--joint-margins, --manipulability: {e}")))?;
     let robot = Peer::bind(args.listen, args.robot_addr).map_err(|e| bind_error(args.listen, e))?;
     let sensor = match args.sensor {
         Some(addr) => {
@@ -186,12 +240,14 @@ pub(crate) fn run(args: &DriveArgs) -> Result<(), CliError> {
     match args.robot {
         RobotArg::Rsi => {
             let t = SenType::new(&args.sen_type).map_err(|e| CliError::Usage(format!("--sen-type: {e}")))?;
-            let link = Link::new(Rsi::new(t, args.period_ms), robot, sensor, cfg)
-                .map_err(|e| CliError::Usage(e.to_string()))?;
+            let rsi = Rsi::new(t, args.period_ms);
+            let rsi = if correction == Correction::Axis { rsi.axis() } else { rsi };
+            let link = Link::new(rsi, robot, sensor, cfg, Some(posture)).map_err(|e| CliError::Usage(e.to_string()))?;
             drive_spec(link, &source, spec, args, interrupt)
         }
         RobotArg::Egm => {
-            let link = Link::new(Egm::new(), robot, sensor, cfg).map_err(|e| CliError::Usage(e.to_string()))?;
+            let egm = Egm::with(correction).map_err(|e| CliError::Usage(e.to_string()))?;
+            let link = Link::new(egm, robot, sensor, cfg, Some(posture)).map_err(|e| CliError::Usage(e.to_string()))?;
             drive_spec(link, &source, spec, args, interrupt)
         }
     }
@@ -244,9 +300,10 @@ fn drive<I: Interface, const M: usize>(
     let c = link.counters;
     let l = &link.latency;
     println!(
-        "forcectl drive: {} over {}, {} ms{}",
+        "forcectl drive: {} over {} ({:?} corrections), {} ms{}",
         args.model_name(),
         link.interface().name(),
+        link.interface().correction(),
         args.period_ms,
         if args.dry_run { ", dry run" } else { "" }
     );
@@ -266,7 +323,7 @@ fn drive<I: Interface, const M: usize>(
     }
     println!(
         "cycles {}, lost {}, duplicated {}, reordered {}, malformed {}, strangers {}, sensor holds {}, sensor samples {}, \
-         sensor lost {}, corrections limited {}",
+         sensor lost {}, corrections limited {}, slowed near a joint limit or a singular pose {}",
         c.cycles,
         c.lost,
         c.duplicates,
@@ -276,7 +333,8 @@ fn drive<I: Interface, const M: usize>(
         c.sensor_holds,
         c.sensor_samples,
         c.sensor_lost,
-        c.limited
+        c.limited,
+        c.slowed
     );
     println!(
         "latency receive-to-send p50 {} us, p99 {} us, max {} us; deadline misses {} of {} (deadline {} ms)",

@@ -4,13 +4,14 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use forcectl_link::emulate::{EgmRobot, Emulator, Inject, RobotSide, RsiRobot, SimRobot};
+use forcectl_link::emulate::{EgmMode, EgmRobot, Emulator, Inject, RobotSide, RsiRobot, SimRobot};
+use forcectl_link::link::Correction;
 use forcectl_link::netft::Scale;
 use forcectl_link::rsi::SenType;
 use forcectl_link::transport::Peer;
 
-use super::drive::RobotArg;
-use super::link_cell::{Cell, Model, Sim};
+use super::drive::{CorrectionArg, RobotArg};
+use super::link_cell::{Cell, Model, Sim, arm_chain};
 use crate::error::CliError;
 
 /// Arguments of `forcectl emulate`.
@@ -37,6 +38,10 @@ pub(crate) struct EmulateArgs {
     /// The period, ms (the UR3 cell: 8).
     #[arg(long, value_name = "MS")]
     pub(crate) period_ms: u64,
+    /// The correction the robot takes (RSI takes RKorr and AKorr either way; EGM runs EGMRunPose, EGMRunJoint or
+    /// EGMMoveL with path correction and refuses the other kinds).
+    #[arg(long, value_enum, default_value = "cartesian")]
+    pub(crate) correction: CorrectionArg,
     /// RSI: the SENTYPE answers must carry.
     #[arg(long, value_name = "NAME", default_value = "forcectl")]
     pub(crate) sen_type: String,
@@ -109,10 +114,15 @@ pub(crate) fn run(args: &EmulateArgs) -> Result<(), CliError> {
     let mut side: Box<dyn RobotSide> = match args.robot {
         RobotArg::Rsi => {
             let t = SenType::new(&args.sen_type).map_err(|e| CliError::Usage(format!("--sen-type: {e}")))?;
-            Box::new(RsiRobot::new(t, args.period_ms))
+            Box::new(RsiRobot::new(t, args.period_ms).with_arm(arm_chain(args.model)?))
         }
         RobotArg::Egm => {
-            let mut e = EgmRobot::default();
+            let mode = match args.correction.on(args.robot)? {
+                Correction::Joint => EgmMode::Joint,
+                Correction::Path => EgmMode::Path,
+                _ => EgmMode::Pose,
+            };
+            let mut e = EgmRobot::new(mode, Some(arm_chain(args.model)?));
             e.force_in_packet = args.sensor.is_none();
             Box::new(e)
         }
@@ -125,13 +135,15 @@ pub(crate) fn run(args: &EmulateArgs) -> Result<(), CliError> {
         .run(sim.as_mut(), side.as_mut(), args.cycles, &|| false)
         .map_err(|e| CliError::Usage(format!("the emulator's network: {e}")))?;
     println!(
-        "forcectl emulate: cycles {}, answered {}, late {}, rejected {}, broke off {}, largest step {:.4} mm",
+        "forcectl emulate: cycles {}, answered {}, late {}, rejected {}, broke off {}, largest step {:.4} mm, \
+         joint commands beyond the limits {}",
         r.cycles,
         r.answered,
         r.late,
         r.rejected,
         r.broke_off,
-        r.max_step_nm as f64 * 1e-6
+        r.max_step_nm as f64 * 1e-6,
+        r.beyond_limits
     );
     Ok(())
 }

@@ -81,6 +81,15 @@ impl Cell {
     }
 }
 
+/// The arm of `model`'s cell, from its URDF in `models/` (built into the
+/// program), flange at the tip.
+pub(crate) fn arm_chain(model: Model) -> Result<forcectl_model::Chain<f64, 6>, CliError> {
+    Ok(match model {
+        Model::Riko => riko_arm().map_err(cell_error)?.chain,
+        Model::Ur3 => Ur3::load().map_err(cell_error)?.arm.chain,
+    })
+}
+
 /// What the controller knows of a cell.
 pub(crate) enum Spec {
     /// Three channels.
