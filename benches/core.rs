@@ -16,19 +16,18 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use forcectl::adapt::{Adaptive, Forgetting};
-use forcectl::controller::{ControllerInput, ForceController, ForceControllerConfig};
+use forcectl::adapt::Forgetting;
 use forcectl::filter::{LowPass, LowPassConfig, StateVariableFilter, StateVariableFilterConfig};
 use forcectl::timing::{AxisLink, AxisLinkConfig, Interpolator, InterpolatorConfig, KnotVelocity, SetPoint};
 use forcectl::{
-    AdaptiveGainConfig, Conditioner, ConditionerConfig, Guard, GuardConfig, IncrementalPi, IncrementalPiConfig,
-    OuterGains, OuterInput, OuterLaw, OuterLawConfig, OutputLimits, Scalar, Selection, StiffnessEstimator,
-    StiffnessEstimatorConfig,
+    Conditioner, ConditionerConfig, Guard, GuardConfig, IncrementalPi, IncrementalPiConfig, OuterGains, OuterInput,
+    OuterLaw, OuterLawConfig, OutputLimits, Scalar, Selection, StiffnessEstimator, StiffnessEstimatorConfig,
 };
 use nalgebra::SVector;
 
 mod common;
-use common::{TABLE, ThreadCpuTime, motion, scalar_name, uniform, uniform_f64};
+use common::tick::{contact_samples, controller, tick_inputs};
+use common::{TABLE, ThreadCpuTime, scalar_name, uniform, uniform_f64};
 
 const MASK: usize = TABLE - 1;
 
@@ -133,15 +132,6 @@ fn filters<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
 
 // ---------------------------------------------------------------------------
 // Stiffness estimator, and its peer.
-
-/// Positions pressing into a 350 N/rad contact with enough motion for every
-/// sample to update the estimator, and the forces they give.
-fn contact_samples<T: Scalar, const N: usize>() -> (Vec<SVector<T, N>>, Vec<SVector<T, N>>) {
-    let x = motion::<T, N>(6, 0.015, 0.002, 1e-6);
-    let noise = uniform::<T, N>(7, -0.02, 0.02);
-    let f = x.iter().zip(&noise).map(|(x, n)| x * T::of(350.0) + n).collect();
-    (x, f)
-}
 
 fn estimator<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
     let t = scalar_name::<T>();
@@ -341,51 +331,6 @@ fn timing<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>) {
 
 // ---------------------------------------------------------------------------
 // The whole adaptive main tick.
-
-/// The controller of `tests/no_alloc.rs`'s whole-tick test: conditioning,
-/// FSEL routing, PIV behind the adaptive gain (estimator + gain), hybrid
-/// combination and guard, on `N` axes and `N` sensor channels.
-type Controller<T, const N: usize> = ForceController<T, Adaptive<T, OuterLaw<T, N>, N>, N, N>;
-
-fn controller<T: Scalar, const N: usize>(fsel: [i8; N]) -> Controller<T, N> {
-    let limits = OutputLimits { max: v(0.05), max_rate: v(0.5), period: T::of(0.01) };
-    let piv = OuterLaw::new(OuterLawConfig::piv(v(0.001), v(0.0001), v(0.03), limits)).unwrap();
-    let est = StiffnessEstimatorConfig::nominal(v(350.0), v(1e-4));
-    let gain = AdaptiveGainConfig { k0: v(0.35), gain_min: v(1e-5), gain_max: v(0.01), initial_gain: v(0.001) };
-    let mut law = Adaptive::new(piv, est, gain).unwrap();
-    law.arm();
-    let cfg = ForceControllerConfig {
-        conditioner: ConditionerConfig {
-            range: v(200.0),
-            saturation: v(150.0),
-            deadband: v(0.05),
-            bias: v(0.1),
-            stuck_samples: 50,
-        },
-        selection: Selection::new(fsel).unwrap(),
-        guard: GuardConfig { max_speed: v(0.1), max_deviation: v(1.0), max_force: v(180.0), period: T::of(0.01) },
-        contact_threshold: v(1.0),
-    };
-    ForceController::new(cfg, law).unwrap()
-}
-
-/// Inputs of a pressing, moving contact: every force channel reads
-/// `350 x` + noise (about 5 N, above the 1 N contact threshold), so every
-/// force axis is in contact and excited and adapts on every tick.
-fn tick_inputs<T: Scalar, const N: usize>() -> Vec<ControllerInput<T, N, N>> {
-    let (x, f) = contact_samples::<T, N>();
-    let vel = uniform::<T, N>(11, -0.01, 0.01);
-    (0..TABLE)
-        .map(|k| ControllerInput {
-            raw: f[k] + v(0.1),
-            gravity: SVector::zeros(),
-            force_ref: v(5.0),
-            path: x[k],
-            position: x[k],
-            velocity: vel[k],
-        })
-        .collect()
-}
 
 fn whole_tick<T: Scalar, const N: usize>(c: &mut Criterion<ThreadCpuTime>, fsel: [i8; N], variant: &str) {
     let t = scalar_name::<T>();

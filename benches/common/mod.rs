@@ -18,6 +18,8 @@
 
 #![allow(dead_code, unreachable_pub)]
 
+pub mod tick;
+
 use std::time::Duration;
 
 use criterion::Criterion;

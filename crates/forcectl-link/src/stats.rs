@@ -17,11 +17,13 @@ pub struct Latency {
     pub misses: u64,
     /// The largest latency.
     pub max: Duration,
+    /// The latest cycle's latency.
+    pub last: Duration,
 }
 
 impl Default for Latency {
     fn default() -> Self {
-        Self { buckets: Box::new([0; BUCKETS]), cycles: 0, misses: 0, max: Duration::ZERO }
+        Self { buckets: Box::new([0; BUCKETS]), cycles: 0, misses: 0, max: Duration::ZERO, last: Duration::ZERO }
     }
 }
 
@@ -32,6 +34,7 @@ impl Latency {
         self.buckets[k] = self.buckets[k].saturating_add(1);
         self.cycles += 1;
         self.max = self.max.max(latency);
+        self.last = latency;
         let missed = latency > deadline;
         self.misses += u64::from(missed);
         missed
