@@ -62,7 +62,11 @@ def run(tmp_path, monkeypatch, dry_run):
     server.process_reply = recording
     start = dict(server.state["RIst"])
     with NetFtSensor() as sensor:
-        extra = ["--sensor", f"netft://{sensor.addr[0]}:{sensor.addr[1]}", "--max-cycles", str(CYCLES)]
+        # rsipi's robot has no kinematics: its AIPos stay zero, the RIKO 106's
+        # stretched, singular pose, where forcectl's posture guard stops at
+        # the first step. The exchange is what is checked here.
+        extra = ["--sensor", f"netft://{sensor.addr[0]}:{sensor.addr[1]}", "--max-cycles", str(CYCLES),
+                 "--no-posture-guard"]
         drive = start_drive("rsi", drive_port, robot_port, extra + (["--dry-run"] if dry_run else []))
         server.start()
         try:

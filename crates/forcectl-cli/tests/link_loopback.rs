@@ -11,7 +11,7 @@ use forcectl_sim::scenario::deburr::{DeburrConfig, wrist_sensor};
 
 mod link_common;
 
-use link_common::{BIN, PROGRAM, misses, pair_with, run_pair, stats};
+use link_common::{BIN, PROGRAM, misses, number, pair_with, run_pair, stats};
 
 fn in_process() -> (f64, f64, f64) {
     in_process_of(&std::fs::read_to_string(PROGRAM).unwrap())
@@ -80,4 +80,19 @@ fn a_constant_force_hold_over_rsi_matches_in_process() {
 #[test]
 fn a_constant_force_hold_over_egm_matches_in_process() {
     hold("egm", 49640, false);
+}
+
+/// With the posture guard (the default) the deburring program stops with
+/// a named fault before joint 3 passes the −45° limit of
+/// `models/riko106.urdf` (an assumed, PUMA-like range), after slowing;
+/// the robot is never commanded beyond it.
+#[test]
+fn deburring_stops_before_joint_3s_assumed_limit() {
+    let (ok, out, emu) = link_common::pair("egm", 49680, false, &["--cycles", "2500"], &["--max-cycles", "2400"]);
+    eprintln!("{out}\n{emu}");
+    assert!(!ok);
+    let position = number(&out, "stopped: joint limit: joint 3 would go to ");
+    assert!((-45.0..=-43.0).contains(&position), "{out}");
+    assert!(number(&out, "slowed near a joint limit or a singular pose ") >= 1.0, "{out}");
+    assert!(number(&out, "closest to a joint limit joint 3 at ") >= 2.0, "{out}");
 }

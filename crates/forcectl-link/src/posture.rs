@@ -139,6 +139,8 @@ pub struct PostureGuard {
     base: Isometry3<f64>,
     q: SVector<f64, 6>,
     started: bool,
+    closest: (usize, f64),
+    lowest: f64,
 }
 
 /// `det J` of a six-joint Jacobian: its magnitude is Yoshikawa's
@@ -152,7 +154,15 @@ impl PostureGuard {
     /// margins `cfg`, checked.
     pub fn new(chain: Chain<f64, 6>, cfg: PostureConfig) -> Result<Self, ConfigError> {
         cfg.check(&chain)?;
-        Ok(Self { chain, cfg, base: Isometry3::identity(), q: SVector::zeros(), started: false })
+        Ok(Self {
+            chain,
+            cfg,
+            base: Isometry3::identity(),
+            q: SVector::zeros(),
+            started: false,
+            closest: (0, f64::INFINITY),
+            lowest: f64::INFINITY,
+        })
     }
 
     /// The margins.
@@ -163,6 +173,17 @@ impl PostureGuard {
     /// The commanded joints, rad.
     pub fn joints(&self) -> [f64; 6] {
         self.q.into()
+    }
+
+    /// The joint (0-based) that came closest to a limit over the admitted
+    /// postures, and how close, rad.
+    pub fn closest(&self) -> (usize, f64) {
+        self.closest
+    }
+
+    /// The lowest manipulability of the admitted postures, m³.
+    pub fn lowest(&self) -> f64 {
+        self.lowest
     }
 
     /// Whether [`begin`](Self::begin) was called.
@@ -246,6 +267,13 @@ impl PostureGuard {
         }
         let from = self.q.into();
         self.q = next;
+        for (i, joint) in self.chain.joints().iter().enumerate() {
+            let d = (joint.limits.upper - next[i]).min(next[i] - joint.limits.lower);
+            if d < self.closest.1 {
+                self.closest = (i, d);
+            }
+        }
+        self.lowest = self.lowest.min(w);
         let target = if scale < 1.0 {
             let (dt, dr) = pose::base_step(commanded, target);
             pose::apply_base_step(commanded, &dt.map(|v| v * scale), &dr.map(|v| v * scale))

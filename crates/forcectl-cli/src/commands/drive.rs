@@ -130,6 +130,10 @@ pub(crate) struct DriveArgs {
     /// slow down; one that would bring it below STOP stops the run.
     #[arg(long, value_name = "SLOW,STOP", default_value = "2e-3,5e-4", value_parser = parse_pair)]
     pub(crate) manipulability: (f64, f64),
+    /// No joint-limit and singularity guard (a cell whose URDF is not the robot's; the robot's controller then
+    /// stops with its own error). Not with --correction joint, which needs the arm model.
+    #[arg(long)]
+    pub(crate) no_posture_guard: bool,
     /// Print the program --hold generates and exit.
     #[arg(long, requires = "hold")]
     pub(crate) print_program: bool,
@@ -229,6 +233,7 @@ pub(crate) fn run(args: &DriveArgs) -> Result<(), CliError> {
     };
     let posture = PostureGuard::new(arm_chain(args.model)?, posture)
         .map_err(|e| CliError::Usage(format!("--joint-margins, --manipulability: {e}")))?;
+    let posture = (!args.no_posture_guard).then_some(posture);
     let robot = Peer::bind(args.listen, args.robot_addr).map_err(|e| bind_error(args.listen, e))?;
     let sensor = match args.sensor {
         Some(addr) => {
@@ -242,12 +247,12 @@ pub(crate) fn run(args: &DriveArgs) -> Result<(), CliError> {
             let t = SenType::new(&args.sen_type).map_err(|e| CliError::Usage(format!("--sen-type: {e}")))?;
             let rsi = Rsi::new(t, args.period_ms);
             let rsi = if correction == Correction::Axis { rsi.axis() } else { rsi };
-            let link = Link::new(rsi, robot, sensor, cfg, Some(posture)).map_err(|e| CliError::Usage(e.to_string()))?;
+            let link = Link::new(rsi, robot, sensor, cfg, posture).map_err(|e| CliError::Usage(e.to_string()))?;
             drive_spec(link, &source, spec, args, interrupt)
         }
         RobotArg::Egm => {
             let egm = Egm::with(correction).map_err(|e| CliError::Usage(e.to_string()))?;
-            let link = Link::new(egm, robot, sensor, cfg, Some(posture)).map_err(|e| CliError::Usage(e.to_string()))?;
+            let link = Link::new(egm, robot, sensor, cfg, posture).map_err(|e| CliError::Usage(e.to_string()))?;
             drive_spec(link, &source, spec, args, interrupt)
         }
     }
@@ -345,6 +350,15 @@ fn drive<I: Interface, const M: usize>(
         l.cycles,
         link.config().deadline.as_millis()
     );
+    if let Some(p) = link.posture().filter(|p| p.lowest().is_finite()) {
+        let (joint, d) = p.closest();
+        println!(
+            "posture: closest to a joint limit joint {} at {:.2} deg, lowest manipulability {:.3e} m^3",
+            joint + 1,
+            d.to_degrees(),
+            p.lowest()
+        );
+    }
     println!(
         "stopped: {}; {zeros} zero corrections sent",
         match &end {

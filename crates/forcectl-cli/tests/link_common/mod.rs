@@ -93,8 +93,14 @@ pub fn number(out: &str, key: &str) -> f64 {
 }
 
 /// The whole deburring program, answers checked.
+///
+/// Without the posture guard: the program's edge takes the RIKO 106's joint
+/// 3 past the −45° lower limit `models/riko106.urdf` assumes (to −45.15°
+/// late in the FTRACK), where the guard stops the run with `joint limit:
+/// joint 3` (`deburring_stops_before_joint_3s_assumed_limit`).
 pub fn run_pair(robot: &str, base: u16, sensor: bool) -> String {
-    let (ok, out, emu_out) = pair(robot, base, sensor, &["--cycles", "2500"], &["--max-cycles", "2400"]);
+    let drive = ["--max-cycles", "2400", "--no-posture-guard"];
+    let (ok, out, emu_out) = pair(robot, base, sensor, &["--cycles", "2500"], &drive);
     eprintln!("{emu_out}");
     assert!(ok, "drive failed:\n{out}\nemulator:\n{emu_out}");
     assert!(out.contains("stopped: the program ended"), "{out}");
