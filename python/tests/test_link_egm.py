@@ -30,35 +30,14 @@ def robot_message(seq, pos, quat):
     return m.SerializeToString()
 
 
+def follow(s):
+    """The played robot goes where the answer tells it."""
+    p, q = s.planned.cartesian.pos, s.planned.cartesian.orient
+    return (p.x, p.y, p.z), (q.u0, q.u1, q.u2, q.u3)
+
+
 def test_egm_answers_decode_with_abb_robot_client():
-    robot_port, drive_port = free_port(), free_port()
-    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    sock.bind(("127.0.0.1", robot_port))
-    sock.settimeout(0.2)
-    drive = start_drive("egm", drive_port, robot_port, ["--max-cycles", str(CYCLES)])
-    pos, quat = (600.0, 0.0, 700.0), (0.0, 1.0, 0.0, 0.0)
-    answers = []
-    try:
-        for seq in range(CYCLES + 40):
-            sock.sendto(robot_message(seq, pos, quat), ("127.0.0.1", drive_port))
-            try:
-                data, _ = sock.recvfrom(4096)
-            except socket.timeout:
-                if seq < 50:
-                    continue  # the driver starting up
-                break
-            s = egm_pb2.EgmSensor.FromString(data)
-            answers.append((seq, s))
-            p, q = s.planned.cartesian.pos, s.planned.cartesian.orient
-            pos, quat = (p.x, p.y, p.z), (q.u0, q.u1, q.u2, q.u3)
-        out, err = drive.communicate(timeout=30)
-    finally:
-        sock.close()
-        if drive.poll() is None:
-            drive.kill()
-    assert drive.returncode == 0, out + err
-    assert f"cycles {CYCLES}," in out, out
-    assert len(answers) >= CYCLES
+    answers = exchange([], egm_pb2.EgmSensor.FromString, follow=follow)
     seqnos = [s.header.seqno for _, s in answers]
     assert seqnos == list(range(seqnos[0], seqnos[0] + len(seqnos)))
     for seq, s in answers:
@@ -77,8 +56,10 @@ def test_egm_answers_decode_with_abb_robot_client():
     assert len(tail) >= 10 and all(t == tail[0] for t in tail)
 
 
-def exchange(extra, decode, cycles=CYCLES):
-    """Plays the robot for ``forcectl drive`` with ``extra`` arguments; the answers decoded by ``decode``."""
+def exchange(extra, decode, follow=None, cycles=CYCLES):
+    """Plays the robot for ``forcectl drive`` with ``extra`` arguments; the
+    answers decoded by ``decode``, the robot moved by ``follow(answer)``
+    (``(pos, quat)``) or standing."""
     robot_port, drive_port = free_port(), free_port()
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.bind(("127.0.0.1", robot_port))
@@ -96,6 +77,8 @@ def exchange(extra, decode, cycles=CYCLES):
                     continue
                 break
             answers.append((seq, decode(data)))
+            if follow is not None:
+                pos, quat = follow(answers[-1][1])
         out, err = drive.communicate(timeout=30)
     finally:
         sock.close()

@@ -9,30 +9,12 @@
 //! process, no answer is refused, and no joint command leaves the arm's
 //! limits.
 
-use forcectl_cli::program::cells::run_deburr;
-use forcectl_sim::scenario::deburr::{DeburrConfig, wrist_sensor};
-
 mod link_common;
 
-use link_common::{BIN, number, pair_with, stats};
-
-fn hold_source() -> String {
-    let out = std::process::Command::new(BIN)
-        .args(["drive", "--robot", "rsi", "--listen", "127.0.0.1:1", "--robot-addr", "127.0.0.1:2", "--model", "riko"])
-        .args(["--period-ms", "12", "--hold", "y=70N", "--hold-for", "5", "--print-program"])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    String::from_utf8(out.stdout).unwrap()
-}
+use link_common::{BIN, hold_source, in_process_of, number, pair_with, stats, within};
 
 fn in_process() -> (f64, f64, f64) {
-    let mut cfg = DeburrConfig { sensor: wrist_sensor(1), ..DeburrConfig::default() };
-    cfg.timing.main_period_ns = 12_000_000;
-    let run = run_deburr(&hold_source(), &cfg).unwrap();
-    run.result.unwrap();
-    let n = run.tracks[0].normal;
-    (n.mean, n.std(), n.max)
+    in_process_of(&hold_source())
 }
 
 fn hold(robot: &str, correction: &str, base: u16, sensor: bool) {
@@ -43,11 +25,7 @@ fn hold(robot: &str, correction: &str, base: u16, sensor: bool) {
     let (ok, out, emu) = pair_with(robot, base, sensor, &emu_extra, &drive_extra, &task);
     eprintln!("{out}\n{emu}");
     assert!(ok && out.contains("stopped: the program ended"), "{out}\n{emu}");
-    let (link, reference) = (stats(&out), in_process());
-    eprintln!("{robot} {correction}: link {link:?}, in process {reference:?}");
-    for (name, a, b) in [("mean", link.0, reference.0), ("std", link.1, reference.1), ("max", link.2, reference.2)] {
-        assert!((a - b).abs() <= 0.1 * b.abs(), "{name} {a} vs {b} in process");
-    }
+    within(&format!("{robot} {correction}"), stats(&out), in_process());
     assert_eq!(number(&emu, "rejected "), 0.0, "{emu}");
     assert_eq!(number(&emu, "joint commands beyond the limits "), 0.0, "{emu}");
 }

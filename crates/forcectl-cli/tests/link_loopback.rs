@@ -6,34 +6,12 @@
 //! every cycle of the run answered within its 12 ms deadline. Every process
 //! is bounded in cycles, and killed after 120 s.
 
-use forcectl_cli::program::cells::run_deburr;
-use forcectl_sim::scenario::deburr::{DeburrConfig, wrist_sensor};
-
 mod link_common;
 
-use link_common::{BIN, PROGRAM, misses, number, pair_with, run_pair, stats};
+use link_common::{PROGRAM, hold_source, in_process_of, misses, number, pair_with, run_pair, stats, within};
 
 fn in_process() -> (f64, f64, f64) {
     in_process_of(&std::fs::read_to_string(PROGRAM).unwrap())
-}
-
-fn in_process_of(source: &str) -> (f64, f64, f64) {
-    let mut cfg = DeburrConfig { sensor: wrist_sensor(1), ..DeburrConfig::default() };
-    cfg.timing.main_period_ns = 12_000_000;
-    let run = run_deburr(source, &cfg).unwrap();
-    run.result.unwrap();
-    let n = run.tracks[0].normal;
-    (n.mean, n.std(), n.max)
-}
-
-fn within(label: &str, link: (f64, f64, f64), reference: (f64, f64, f64)) {
-    eprintln!(
-        "{label}: link mean {:.3} std {:.3} max {:.3}; in process mean {:.3} std {:.3} max {:.3}",
-        link.0, link.1, link.2, reference.0, reference.1, reference.2
-    );
-    for (name, a, b) in [("mean", link.0, reference.0), ("std", link.1, reference.1), ("max", link.2, reference.2)] {
-        assert!((a - b).abs() <= 0.1 * b.abs(), "{label}: {name} {a} vs {b} in process");
-    }
 }
 
 #[test]
@@ -50,17 +28,6 @@ fn deburring_over_egm_matches_in_process() {
     eprintln!("{out}");
     within("egm", stats(&out), in_process());
     assert_eq!(misses(&out), 0, "{out}");
-}
-
-/// The program `--hold y=70N --hold-for 5` generates.
-fn hold_source() -> String {
-    let out = std::process::Command::new(BIN)
-        .args(["drive", "--robot", "rsi", "--listen", "127.0.0.1:1", "--robot-addr", "127.0.0.1:2", "--model", "riko"])
-        .args(["--period-ms", "12", "--hold", "y=70N", "--hold-for", "5", "--print-program"])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    String::from_utf8(out.stdout).unwrap()
 }
 
 fn hold(robot: &str, base: u16, sensor: bool) {

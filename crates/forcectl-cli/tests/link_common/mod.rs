@@ -6,6 +6,9 @@
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use forcectl_cli::program::cells::run_deburr;
+use forcectl_sim::scenario::deburr::{DeburrConfig, wrist_sensor};
+
 pub const BIN: &str = env!("CARGO_BIN_EXE_forcectl");
 pub const PROGRAM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/programs/deburring.rrl");
 
@@ -105,4 +108,37 @@ pub fn run_pair(robot: &str, base: u16, sensor: bool) -> String {
     assert!(ok, "drive failed:\n{out}\nemulator:\n{emu_out}");
     assert!(out.contains("stopped: the program ended"), "{out}");
     out
+}
+
+/// The program `--hold y=70N --hold-for 5` generates.
+pub fn hold_source() -> String {
+    let out = std::process::Command::new(BIN)
+        .args(["drive", "--robot", "rsi", "--listen", "127.0.0.1:1", "--robot-addr", "127.0.0.1:2", "--model", "riko"])
+        .args(["--period-ms", "12", "--hold", "y=70N", "--hold-for", "5", "--print-program"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// `(mean, std, max)` of the normal force of `source` run in process on the
+/// deburring cell at 12 ms.
+pub fn in_process_of(source: &str) -> (f64, f64, f64) {
+    let mut cfg = DeburrConfig { sensor: wrist_sensor(1), ..DeburrConfig::default() };
+    cfg.timing.main_period_ns = 12_000_000;
+    let run = run_deburr(source, &cfg).unwrap();
+    run.result.unwrap();
+    let n = run.tracks[0].normal;
+    (n.mean, n.std(), n.max)
+}
+
+/// The link run's `(mean, std, max)` within 10 % of the in-process run's.
+pub fn within(label: &str, link: (f64, f64, f64), reference: (f64, f64, f64)) {
+    eprintln!(
+        "{label}: link mean {:.3} std {:.3} max {:.3}; in process mean {:.3} std {:.3} max {:.3}",
+        link.0, link.1, link.2, reference.0, reference.1, reference.2
+    );
+    for (name, a, b) in [("mean", link.0, reference.0), ("std", link.1, reference.1), ("max", link.2, reference.2)] {
+        assert!((a - b).abs() <= 0.1 * b.abs(), "{label}: {name} {a} vs {b} in process");
+    }
 }
