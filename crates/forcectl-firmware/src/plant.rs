@@ -16,6 +16,11 @@ pub const NUMERATOR: [f64; 4] = [0.0221, -0.0180, -0.0029, -0.00007];
 /// `z^-1 … z^-4` after the leading 1.
 pub const DENOMINATOR: [f64; 4] = [-1.4488, 0.4738, -0.0005, -0.00004];
 
+/// The static gain `G(1) = Σ b_i / (1 + Σ a_i)` of the printed `G(z)`:
+/// `0.00113 / 0.02446 = 113 / 2446 ≈ 0.046`. A constant command `q_d`
+/// settles the joint at `G(1) q_d`.
+pub const DC_GAIN: f64 = 113.0 / 2446.0;
+
 /// One joint of Nemec & Zlajpah 1994 (§2.1, the RIKO 106's third joint) as its printed
 /// reduced discrete transfer function at `T_s = 10 ms`, from the commanded
 /// joint position `q_d` to the joint position `q` (rad):
@@ -28,7 +33,7 @@ pub const DENOMINATOR: [f64; 4] = [-1.4488, 0.4738, -0.0005, -0.00004];
 /// q(k) = Σ_{i=1..4} b_i q_d(k−i) − Σ_{i=1..4} a_i q(k−i)
 /// ```
 ///
-/// As printed, `G(1) = 0.00113 / 0.02446 ≈ 0.046` rather than 1 (the
+/// As printed, `G(1) = 0.00113 / 0.02446 ≈ 0.046` ([`DC_GAIN`]) rather than 1 (the
 /// reduction of Nemec & Zlajpah's footnote 4 keeps the dynamics, not the static gain);
 /// the integrating force law makes the settled force independent of it. The
 /// sample delay and the anti-alias filter of the force loop are inside

@@ -1,7 +1,7 @@
 //! The firmware's plant fixture against hand-computed values of Nemec & Zlajpah's
 //! printed `G(z)`.
 
-use forcectl_firmware::plant::{Contact, DENOMINATOR, NUMERATOR, ReducedJoint};
+use forcectl_firmware::plant::{Contact, DC_GAIN, DENOMINATOR, NUMERATOR, ReducedJoint};
 
 /// Impulse response of `G(z)` by the recurrence `q(k) = Σ b_i u(k−i) −
 /// Σ a_i q(k−i)` in exact rational arithmetic (e.g. `q(2) = b_2 − a_1 b_1
@@ -22,6 +22,7 @@ fn step_response_settles_at_the_static_gain() {
     // G(1) = Σ b / (1 + Σ a) = 0.00113 / 0.02446 = 113 / 2446.
     let dc = NUMERATOR.iter().sum::<f64>() / (1.0 + DENOMINATOR.iter().sum::<f64>());
     assert!((dc - 113.0 / 2446.0).abs() < 1e-12);
+    assert!((dc - DC_GAIN).abs() < 1e-12);
     let mut joint = ReducedJoint::<f64>::new();
     for _ in 0..2000 {
         joint.step(1.0);

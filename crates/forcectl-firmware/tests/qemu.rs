@@ -117,10 +117,10 @@ fn firmware_on_qemu_prints_the_host_trace() {
     for (name, (d, _)) in common::SIGNALS.iter().zip(diffs) {
         println!("max |host f32 − target f32| of {name}: {d:e}");
     }
-    let first = host
-        .iter()
-        .zip(&target)
-        .find(|(h, t)| common::signals(*h).iter().zip(common::signals(*t)).any(|(a, b)| a.to_bits() != b.to_bits()));
+    let first = host.iter().zip(&target).find(|(h, t)| {
+        let bits = |r: &Record<f32>| common::signals(r).map(f64::to_bits);
+        (h.tick, h.phase) != (t.tick, t.phase) || bits(h) != bits(t)
+    });
     assert!(first.is_none(), "host and target differ first at {first:?} (max differences {diffs:?})");
 
     let diffs = common::assert_close("target f32 vs host f64", &target, &reference, common::F32_VS_F64);

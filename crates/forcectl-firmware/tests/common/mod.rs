@@ -32,9 +32,9 @@ where
 
 /// The relative tolerance of an `f32` run against the `f64` run: `1e-4` of
 /// each signal's full scale. Single precision resolves `6e-8` of a value;
-/// the loop amplifies the rounding most where the estimator re-learns after
-/// the stiffness step (about `1e-5` of full scale on the gain), and this
-/// leaves a margin of ten above that.
+/// the loop amplifies the rounding most at the estimator's first update
+/// after the stiffness step (`4e-5` of full scale on the gain, measured),
+/// and this leaves a margin of 2.5 above that.
 pub const F32_VS_F64: f64 = 1e-4;
 
 /// Asserts that `a` follows `reference` within `rel` of each signal's full
