@@ -17,8 +17,9 @@ use std::time::{Duration, Instant};
 
 use forcectl_log::{Axes, JointSample, LogMessage};
 
-use super::interp::{Interpreter, Logger, Robot};
+use super::interp::Interpreter;
 use super::report::{RunError, RunErrorKind, Status};
+use super::robot::{Logger, Robot};
 
 /// A monotonic clock the loop can sleep on.
 pub trait Clock {

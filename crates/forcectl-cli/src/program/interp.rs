@@ -20,127 +20,17 @@
 //! keeps the FTRACK's path and report.
 
 use forcectl::{BiasCalibration, BiasCalibrationConfig, CalibrationStatus, ConfigError, Fault, GuardFault, Phase};
-use forcectl_log::{Axes, ControllerSample, Event, ForceSample, LogMessage, PoseSample, Quaternion, Vector3 as LogVec};
-use forcectl_model::IkError;
+use forcectl_log::{Axes, ControllerSample, Event, ForceSample, PoseSample, Quaternion, Vector3 as LogVec};
 use forcectl_sim::robot::split::Snapshot;
-use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, SVector, Translation3, Vector3};
 
-use super::ast::{Axis, ToolPose};
-use super::check::{Action, CellInfo, Speeds, Step, Target, Task};
+use super::ast::Axis;
+use super::check::{Action, Step, Target, Task, Track};
+use super::motion::{Motion, tool_transform};
 use super::report::{Counters, RunError, RunErrorKind, Status, StepReport, TrackReport};
-use super::track::{Tracking, axes6};
-
-/// What the interpreter needs of a robot: the main CPU's inputs and its
-/// command, once per main tick, and the cell's digital inputs.
-pub trait Robot<const M: usize> {
-    /// The main period, ns.
-    fn period_ns(&self) -> u64;
-    /// Advances the robot to the next main tick; the main CPU's inputs.
-    fn snapshot(&mut self) -> Snapshot<M>;
-    /// The main tick's flange pose (base frame). An unreachable pose is an
-    /// error; the robot then holds its last set-point.
-    fn command(&mut self, flange: &Isometry3<f64>) -> Result<(), IkError>;
-    /// Digital input `n`.
-    fn input(&self, n: u8) -> bool;
-    /// Whether the tool touches the workpiece (the simulator's truth; on a
-    /// real cell, the check CALIBRATE FS would make against the cell's
-    /// model of where the workpiece is).
-    fn touching(&self) -> bool;
-    /// The joint set-point last handed to the robot's servo, rad (for logs).
-    fn joint_setpoint(&self) -> SVector<f64, 6>;
-}
-
-/// Where the interpreter's log messages go; [`Interpreter::tick`] calls it
-/// a few times per tick and it must not block.
-pub trait Logger {
-    /// One message stamped `time_ns`.
-    fn log(&mut self, time_ns: u64, msg: LogMessage);
-}
-
-/// A logger that drops everything.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct NullLogger;
-
-impl Logger for NullLogger {
-    fn log(&mut self, _: u64, _: LogMessage) {}
-}
-
-/// What the controller knows of the robot and its cell.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CellSpec<const M: usize> {
-    /// The robot's name.
-    pub robot: String,
-    /// The cell's name.
-    pub cell: String,
-    /// The tool before any TCP statement (the robot's parameter file).
-    pub default_tool: Isometry3<f64>,
-    /// The home pose of the flange (HOME moves the active TCP to
-    /// `home · tool`).
-    pub home: Isometry3<f64>,
-    /// The taught locations: tool poses in the base frame.
-    pub locations: Vec<(u16, Isometry3<f64>)>,
-    /// The digital inputs something raises.
-    pub signals: Vec<u8>,
-    /// Force limit of the guard and the checker, N.
-    pub max_force: f64,
-    /// Torque limit, N m.
-    pub max_torque: f64,
-    /// The sensor's range per channel (a larger reading is a sensor fault).
-    pub sensor_range: SVector<f64, M>,
-    /// Largest spread of a channel during CALIBRATE FS (noise, not contact).
-    pub calibration_spread: SVector<f64, M>,
-}
-
-impl<const M: usize> CellSpec<M> {
-    /// What the checker needs.
-    pub fn info(&self) -> CellInfo {
-        CellInfo {
-            robot: self.robot.clone(),
-            cell: self.cell.clone(),
-            channels: M,
-            locations: self.locations.iter().map(|(n, _)| *n).collect(),
-            signals: self.signals.clone(),
-            max_force: self.max_force,
-            max_torque: self.max_torque,
-        }
-    }
-}
-
-/// The controller's tuning.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunConfig {
-    /// Speed of the approach to contact along the normal, m/s (at most
-    /// MAXSP: the run refuses a faster one).
-    pub approach_speed: f64,
-    /// Travel along the normal without contact after which an FTRACK
-    /// fails, m.
-    pub approach_limit: f64,
-    /// Longest FTRACK, s.
-    pub time_limit: f64,
-    /// The loop gain `K_0 = K_f K_se` of the root-locus design (Nemec & Zlajpah 1994
-    /// eq. 15: the same for every axis).
-    pub loop_gain: f64,
-    /// The PI zero `ξ` of eq. 9.
-    pub xi: f64,
-    /// Nominal sensor-plus-environment stiffness along the normal, N/m.
-    pub normal_stiffness: f64,
-    /// Nominal torque stiffness of a torque axis, N m/rad.
-    pub torque_stiffness: f64,
-    /// The impact phase's gain scale (Pérez-Ubeda et al. 2020 §5.3), in (0, 1].
-    pub impact_gain_scale: f64,
-    /// Contact when the normal force exceeds it, N (Pérez-Ubeda et al. 2020 §5.3: 1 N with
-    /// the HEX-EB165; well above the sensor's noise).
-    pub contact_threshold: f64,
-    /// Contact is lost when the normal force stays below it for three
-    /// ticks, N (below the contact threshold).
-    pub loss_threshold: f64,
-    /// Impact ends when the normal force is within this of its reference, N.
-    pub reach_band: f64,
-    /// Samples CALIBRATE FS averages.
-    pub calibration_samples: u32,
-    /// Ticks CALIBRATE FS waits for the arm to come to rest first.
-    pub calibration_settle: u32,
-}
+use super::robot::{CellSpec, Logger, Robot};
+use super::track::{Tracking, axes6, task_coordinates, task_pose};
+use super::tuning::RunConfig;
 
 // The FTRACK state lives inline: boxing it would allocate when an FTRACK
 // starts, inside the loop.
@@ -149,12 +39,7 @@ pub struct RunConfig {
 enum Mode<const M: usize> {
     /// Start the next step.
     Next,
-    Moving {
-        from: Isometry3<f64>,
-        to: Isometry3<f64>,
-        ticks: u64,
-        k: u64,
-    },
+    Moving(Motion),
     Calibrating {
         settle: u32,
         cal: BiasCalibration<f64, M>,
@@ -187,38 +72,6 @@ pub struct Interpreter<const M: usize> {
     last_controller: ControllerSample,
 }
 
-fn tool_transform(p: &ToolPose) -> Isometry3<f64> {
-    let [x, y, z] = p.translation;
-    let [r, pi, ya] = p.rpy;
-    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, pi, ya))
-}
-
-/// Quintic time scaling `s(τ) = τ³ (10 − 15 τ + 6 τ²)`: zero velocity and
-/// acceleration at both ends, peak velocity 1.875 times the mean.
-fn quintic(tau: f64) -> f64 {
-    let t = tau.clamp(0.0, 1.0);
-    t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
-}
-
-/// Peak over mean velocity of [`quintic`].
-const QUINTIC_PEAK: f64 = 1.875;
-
-/// `pose` in task coordinates of `frame`: translation, then rotation vector.
-fn task_coordinates(frame: &Isometry3<f64>, pose: &Isometry3<f64>) -> SVector<f64, 6> {
-    let d = frame.inverse() * pose;
-    let r = d.rotation.scaled_axis();
-    SVector::<f64, 6>::new(d.translation.x, d.translation.y, d.translation.z, r.x, r.y, r.z)
-}
-
-/// The pose of task coordinates `x` in `frame`.
-fn task_pose(frame: &Isometry3<f64>, x: &SVector<f64, 6>) -> Isometry3<f64> {
-    frame
-        * Isometry3::from_parts(
-            Translation3::new(x[0], x[1], x[2]),
-            UnitQuaternion::from_scaled_axis(Vector3::new(x[3], x[4], x[5])),
-        )
-}
-
 fn axes_of<const M: usize>(v: &SVector<f64, M>) -> Axes {
     v.iter().copied().take(forcectl_log::MAX_AXES).collect()
 }
@@ -231,17 +84,7 @@ impl<const M: usize> Interpreter<M> {
     /// Prepares `task` for the cell `cell` with the tuning `cfg` at the main
     /// period `period_ns`.
     pub fn new(task: &Task, cell: CellSpec<M>, cfg: RunConfig, period_ns: u64) -> Result<Self, ConfigError> {
-        let check = forcectl::validate::Check::new("RunConfig");
-        check.positive("approach_speed", cfg.approach_speed)?;
-        check.positive("approach_limit", cfg.approach_limit)?;
-        check.positive("time_limit", cfg.time_limit)?;
-        check.positive("loop_gain", cfg.loop_gain)?;
-        check.within("xi", cfg.xi, forcectl::Interval::closed(0.0, 1.0))?;
-        check.positive("normal_stiffness", cfg.normal_stiffness)?;
-        check.positive("torque_stiffness", cfg.torque_stiffness)?;
-        check.within("impact_gain_scale", cfg.impact_gain_scale, forcectl::Interval::open_closed(0.0, 1.0))?;
-        check.non_negative("reach_band", cfg.reach_band)?;
-        check.positive("period_ns", period_ns as f64)?;
+        cfg.check(period_ns)?;
         let steps = task.steps.clone();
         // Leaked once per run so that the loop's events carry no allocation.
         let labels =
@@ -363,38 +206,15 @@ impl<const M: usize> Interpreter<M> {
         let mut setpoint = self.pose_cmd.translation.vector;
         match &mut self.mode {
             Mode::Next | Mode::Done => {}
-            Mode::Moving { from, to, ticks, k } => {
-                *k += 1;
-                let u = quintic(*k as f64 / *ticks as f64);
-                let p = from.translation.vector.lerp(&to.translation.vector, u);
-                let r = from.rotation.slerp(&to.rotation, u);
-                self.pose_cmd = Isometry3::from_parts(Translation3::from(p), r);
-                setpoint = p;
-                if *k >= *ticks {
+            Mode::Moving(motion) => {
+                let (pose, last) = motion.step();
+                self.pose_cmd = pose;
+                setpoint = pose.translation.vector;
+                if last {
                     self.finish_step(t);
                 }
             }
-            Mode::Calibrating { settle, cal } => {
-                if robot.touching() {
-                    return Err(self.error(t, RunErrorKind::CalibrateInContact));
-                }
-                if *settle > 0 {
-                    *settle -= 1;
-                } else {
-                    match cal.step(&s.channels, None, &SVector::zeros(), false) {
-                        CalibrationStatus::Collecting { .. } => {}
-                        CalibrationStatus::Done(c) => {
-                            self.bias = c.bias;
-                            self.armed = true;
-                            log.log(s.time_ns, Event::message("sensor calibrated, adaptation armed").into());
-                            self.finish_step(t);
-                        }
-                        CalibrationStatus::Refused(r) => {
-                            return Err(self.error(t, RunErrorKind::CalibrationRefused(r)));
-                        }
-                    }
-                }
-            }
+            Mode::Calibrating { .. } => self.calibrate_tick(s, robot, log)?,
             Mode::Tracking(_) => {
                 let (msg, sp) = self.track_tick(s, &measured, robot, log)?;
                 force_msg = msg;
@@ -450,18 +270,8 @@ impl<const M: usize> Interpreter<M> {
                 self.finish_step(t);
             }
             Action::Move { target, speed } => {
-                let to = match target {
-                    Target::Location { location, offset } => {
-                        let loc = self.cell.locations.iter().find(|(n, _)| *n == location).map(|(_, p)| *p);
-                        // The checker refused unknown locations.
-                        let loc = loc.unwrap_or(self.pose_cmd);
-                        loc * Translation3::new(offset[0], offset[1], offset[2])
-                    }
-                    Target::Relative { offset } => self.pose_cmd * Translation3::new(offset[0], offset[1], offset[2]),
-                    Target::Home => self.cell.home * self.tool,
-                };
-                let ticks = self.move_ticks(&self.pose_cmd, &to, speed);
-                self.mode = Mode::Moving { from: self.pose_cmd, to, ticks, k: 0 };
+                let to = self.move_target(target);
+                self.mode = Mode::Moving(Motion::new(self.pose_cmd, to, speed, self.period));
             }
             Action::Calibrate => {
                 let cal = BiasCalibration::new(BiasCalibrationConfig {
@@ -471,39 +281,75 @@ impl<const M: usize> Interpreter<M> {
                 .map_err(|e| self.error(t, RunErrorKind::Config(e)))?;
                 self.mode = Mode::Calibrating { settle: self.cfg.calibration_settle, cal };
             }
-            Action::Track(track) => {
-                let report = self.tracks.iter().position(|r| r.line == step.line && r.start_s.is_nan()).unwrap_or(0);
-                if self.cfg.approach_speed > track.limits.translational {
-                    let (speed, limit) = (self.cfg.approach_speed, track.limits.translational);
-                    return Err(self.error(t, RunErrorKind::ApproachTooFast { speed, limit }));
-                }
-                let calibration = (self.bias, self.armed);
-                let tracking = Tracking::start(
-                    &track,
-                    report,
-                    s.time_ns,
-                    self.pose_cmd,
-                    &self.cell,
-                    &self.cfg,
-                    self.period,
-                    calibration,
-                )
-                .map_err(|e| self.error(t, RunErrorKind::Config(e)))?;
-                if let Some(r) = self.tracks.get_mut(report) {
-                    r.start_s = t;
-                }
-                self.mode = Mode::Tracking(tracking);
-            }
+            Action::Track(track) => self.start_track(&track, step.line, s)?,
         }
         Ok(())
     }
 
-    /// Ticks of a straight-line move at peak speeds `speed`.
-    fn move_ticks(&self, from: &Isometry3<f64>, to: &Isometry3<f64>, speed: Speeds) -> u64 {
-        let d = (to.translation.vector - from.translation.vector).norm();
-        let a = from.rotation.angle_to(&to.rotation);
-        let mean = (d / speed.translational).max(a / speed.rotational);
-        ((QUINTIC_PEAK * mean / self.period).ceil() as u64).max(1)
+    /// Where a move to `target` ends: a taught location offset in its own
+    /// frame, an offset from the commanded pose, or the home pose with the
+    /// active tool.
+    fn move_target(&self, target: Target) -> Isometry3<f64> {
+        match target {
+            Target::Location { location, offset } => {
+                let loc = self.cell.locations.iter().find(|(n, _)| *n == location).map(|(_, p)| *p);
+                // The checker refused unknown locations.
+                let loc = loc.unwrap_or(self.pose_cmd);
+                loc * Translation3::new(offset[0], offset[1], offset[2])
+            }
+            Target::Relative { offset } => self.pose_cmd * Translation3::new(offset[0], offset[1], offset[2]),
+            Target::Home => self.cell.home * self.tool,
+        }
+    }
+
+    /// Starts the FTRACK `track` of line `line`: refuses an approach faster
+    /// than its MAXSP and builds its task tick from the commanded pose.
+    fn start_track(&mut self, track: &Track, line: usize, s: &Snapshot<M>) -> Result<(), RunError> {
+        let t = s.time_ns as f64 * 1e-9;
+        let report = self.tracks.iter().position(|r| r.line == line && r.start_s.is_nan()).unwrap_or(0);
+        if self.cfg.approach_speed > track.limits.translational {
+            let (speed, limit) = (self.cfg.approach_speed, track.limits.translational);
+            return Err(self.error(t, RunErrorKind::ApproachTooFast { speed, limit }));
+        }
+        let calibration = (self.bias, self.armed);
+        let tracking =
+            Tracking::start(track, report, s.time_ns, self.pose_cmd, &self.cell, &self.cfg, self.period, calibration)
+                .map_err(|e| self.error(t, RunErrorKind::Config(e)))?;
+        if let Some(r) = self.tracks.get_mut(report) {
+            r.start_s = t;
+        }
+        self.mode = Mode::Tracking(tracking);
+        Ok(())
+    }
+
+    /// One tick of CALIBRATE FS: the arm settles, then the calibration
+    /// collects; done, it sets the bias and arms adaptation.
+    fn calibrate_tick<R: Robot<M> + ?Sized>(
+        &mut self,
+        s: &Snapshot<M>,
+        robot: &R,
+        log: &mut dyn Logger,
+    ) -> Result<(), RunError> {
+        let t = s.time_ns as f64 * 1e-9;
+        if robot.touching() {
+            return Err(self.error(t, RunErrorKind::CalibrateInContact));
+        }
+        let Mode::Calibrating { settle, cal } = &mut self.mode else { return Ok(()) };
+        if *settle > 0 {
+            *settle -= 1;
+            return Ok(());
+        }
+        match cal.step(&s.channels, None, &SVector::zeros(), false) {
+            CalibrationStatus::Collecting { .. } => {}
+            CalibrationStatus::Done(c) => {
+                self.bias = c.bias;
+                self.armed = true;
+                log.log(s.time_ns, Event::message("sensor calibrated, adaptation armed").into());
+                self.finish_step(t);
+            }
+            CalibrationStatus::Refused(r) => return Err(self.error(t, RunErrorKind::CalibrationRefused(r))),
+        }
+        Ok(())
     }
 
     /// One tick of an FTRACK; returns the force message and the path

@@ -117,16 +117,21 @@ mod error;
 pub mod exec;
 pub mod interp;
 mod lexer;
+mod motion;
 mod parse;
 mod report;
+mod robot;
 mod track;
+mod tuning;
 
 pub use ast::{Axis, Command, DEG, MM, Program, Statement, ToolPose, Until};
 pub use check::{Action, CellInfo, DEFAULT_SPEED_FRACTION, Goal, Speeds, Step, Target, Task, Track, check};
 pub use error::{COMMANDS, ErrorKind, ProgramError};
-pub use interp::{CellSpec, Interpreter, Logger, NullLogger, Robot, RunConfig};
+pub use interp::Interpreter;
 pub use parse::{MAX_CHANNEL, MAX_LOCATION, MAX_SIGNAL, MAX_TOOL, parse};
 pub use report::{
     APPROACH_SETTLE, Counters, PHASES, RunError, RunErrorKind, Stats, Status, StepReport, TrackReport, phase_index,
 };
+pub use robot::{CellSpec, Logger, NullLogger, Robot};
 pub use track::TrackLaw;
+pub use tuning::RunConfig;

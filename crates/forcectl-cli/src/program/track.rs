@@ -27,12 +27,13 @@ use forcectl::{
     StiffnessEstimatorConfig, TaskController, TaskControllerConfig, TaskInput, TaskOutput,
 };
 use forcectl_log::{Axes, ControllerSample};
-use nalgebra::{Isometry3, SVector};
+use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
 
 use super::ast::{Axis, Until};
 use super::check::{Goal, Track};
-use super::interp::{CellSpec, RunConfig};
 use super::report::{APPROACH_SETTLE, TrackReport, phase_index};
+use super::robot::CellSpec;
+use super::tuning::RunConfig;
 
 /// The FTRACK law: eq. 9 behind the adaptive gain.
 pub type TrackLaw = Adaptive<f64, IncrementalPi<f64, 6>, 6>;
@@ -69,6 +70,22 @@ pub(super) struct TrackTick {
     pub(super) force_ref: SVector<f64, 6>,
     /// The measured velocity in task coordinates, per axis.
     pub(super) velocity: SVector<f64, 6>,
+}
+
+/// `pose` in task coordinates of `frame`: translation, then rotation vector.
+pub(super) fn task_coordinates(frame: &Isometry3<f64>, pose: &Isometry3<f64>) -> SVector<f64, 6> {
+    let d = frame.inverse() * pose;
+    let r = d.rotation.scaled_axis();
+    SVector::<f64, 6>::new(d.translation.x, d.translation.y, d.translation.z, r.x, r.y, r.z)
+}
+
+/// The pose of task coordinates `x` in `frame`.
+pub(super) fn task_pose(frame: &Isometry3<f64>, x: &SVector<f64, 6>) -> Isometry3<f64> {
+    frame
+        * Isometry3::from_parts(
+            Translation3::new(x[0], x[1], x[2]),
+            UnitQuaternion::from_scaled_axis(Vector3::new(x[3], x[4], x[5])),
+        )
 }
 
 fn per_axis(translational: f64, rotational: f64) -> SVector<f64, 6> {

@@ -10,7 +10,7 @@ use forcectl_sim::scenario::stiffness::XI;
 use nalgebra::{Isometry3, SVector, Vector3};
 
 use super::runner::{CellRun, CellRunError, RecordedCell, run_cell};
-use crate::program::interp::{CellSpec, Robot, RunConfig};
+use crate::program::{CellSpec, Robot, RunConfig};
 
 impl Robot<WRIST_CHANNELS> for DeburrCell {
     fn period_ns(&self) -> u64 {

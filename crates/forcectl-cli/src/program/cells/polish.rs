@@ -12,7 +12,7 @@ use forcectl_sim::scenario::seed2::{FORCE_STOP, Loop, PERIOD, RADIUS, Seed2Error
 use nalgebra::{Isometry3, SVector, Vector3};
 
 use super::runner::{CellRun, CellRunError, RecordedCell, run_cell};
-use crate::program::interp::{CellSpec, Robot, RunConfig};
+use crate::program::{CellSpec, Robot, RunConfig};
 
 /// Channels of the HEX-EB165: `F_x F_y F_z T_x T_y T_z` in the TCP frame.
 pub const POLISH_CHANNELS: usize = 6;

@@ -7,7 +7,7 @@ use forcectl_sim::robot::split::Snapshot;
 use forcectl_sim::trace::Trace;
 use nalgebra::{Isometry3, SVector};
 
-use crate::program::interp::{CellSpec, Robot, RunConfig};
+use crate::program::{CellSpec, Robot, RunConfig};
 use crate::program::{ProgramError, RunError, Status, StepReport, TrackReport};
 
 /// Columns a recorded cell's trace starts with: `time_s` (the main tick's

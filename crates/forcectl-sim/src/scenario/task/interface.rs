@@ -160,6 +160,53 @@ impl TaskHooks<f64> for Form {
 }
 
 impl Interface {
+    /// The path term `x_p` of eq. 1 in the interface's units, from the
+    /// deviation `dev = plan ⊖ x` and the plan's twist (task axes): a pose
+    /// offset from the plan (0: the plan itself); the increment that reaches
+    /// the plan's next pose, `(plan ⊖ x) + ẋ_p T`; the twist
+    /// `k_s (plan ⊖ x) + ẋ_p` that servoes the plan with the gain
+    /// `servo_gain`.
+    pub(super) fn path_term(
+        &self,
+        dev: &Vector6<f64>,
+        plan_twist: &Vector6<f64>,
+        period: f64,
+        servo_gain: f64,
+    ) -> Vector6<f64> {
+        match self {
+            Interface::Pose => Vector6::zeros(),
+            Interface::Increment => -dev + plan_twist * period,
+            Interface::Twist | Interface::Speedl(_) => -dev * servo_gain + plan_twist,
+        }
+    }
+
+    /// The loop's command for the task's command `y` in base axes (`yb`),
+    /// with the plan's pose `plan` and the measured pose `x`.
+    pub(super) fn command(
+        &mut self,
+        yb: &Vector6<f64>,
+        plan: &Isometry3<f64>,
+        x: &Isometry3<f64>,
+        period: f64,
+    ) -> Command {
+        match self {
+            Interface::Pose => Command::Pose(compose(plan, yb)),
+            Interface::Increment => Command::Increment(*yb),
+            Interface::Twist => Command::Twist(*yb),
+            Interface::Speedl(s) => s.command(yb, x, period),
+        }
+    }
+
+    /// A stop, the robot at `x`: its pose held, a zero increment or twist.
+    pub(super) fn stop(&mut self, x: &Isometry3<f64>) -> Command {
+        match self {
+            Interface::Pose => Command::Pose(*x),
+            Interface::Increment => Command::Increment(Vector6::zeros()),
+            Interface::Twist => Command::Twist(Vector6::zeros()),
+            Interface::Speedl(s) => s.hold(x),
+        }
+    }
+
     pub(super) fn form(&self) -> Form {
         match self {
             Interface::Pose => Form::Pose,

@@ -109,73 +109,30 @@
 //! `fx_n`, `fy_n`, `fz_n` the measured force on the tool in the base frame
 //! (pressing down reads `fz_n > 0`).
 
-use forcectl::validate::Check;
-use forcectl::{
-    ConditionerConfig, ConfigError, ControllerInput, Fault, ForceControllerConfig, GuardConfig, GuardFault, Interval,
-    OuterLaw, OuterLawConfig, Phase, PhaseCommand, PhaseConfig, Rule, Selection, TaskController, TaskControllerConfig,
-    TaskInput, TaskOutput,
-};
+use forcectl::{ConfigError, Interval, Rule};
+use forcectl::{ControllerInput, Fault, GuardFault, OuterLaw, Phase, TaskController, TaskInput, TaskOutput};
 use forcectl_model::pose_error;
-use nalgebra::{Isometry3, Matrix6, Vector6};
+use nalgebra::{Isometry3, Vector6};
 
 use crate::env::geometry::Environment;
-use crate::robot::{Command, Workcell, compose};
+use crate::robot::Workcell;
 use crate::trace::Trace;
+use config::CHECK;
 use interface::mode_code;
+use program::Program;
 
-const CHECK: Check = Check::new("ContactTask");
-
+mod config;
 mod frame;
 mod interface;
 mod path;
+mod program;
 mod record;
 
+pub use config::TaskConfig;
 pub use frame::TaskFrame;
 pub use interface::{Interface, Speedl};
 pub use path::{Line, Path, SpeedProfile};
 pub use record::{Outcome, StopReason, TASK_COLUMNS, TaskEvent, TaskEventKind, TaskResult, TaskStep, phase_code};
-
-/// Configuration of a [`ContactTask`]. Periods (of the law's limits, the
-/// guard and the phase machine) must be the motion loop's.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TaskConfig {
-    /// The task frame.
-    pub frame: TaskFrame,
-    /// FSEL on the task axes; channels are the measured wrench in the task
-    /// frame `(F_x, F_y, F_z, T_x, T_y, T_z)`.
-    pub selection: Selection<6, 6>,
-    /// The task axis of the contact normal (0–5), a force axis.
-    pub normal: usize,
-    /// Force reference per task axis (N, N m; pressing positive), used on
-    /// force axes.
-    pub force_ref: Vector6<f64>,
-    /// The outer law (Pérez-Ubeda et al. 2020 Table 1), at full gain; its limits bound `u`
-    /// in the interface's units.
-    pub law: OuterLawConfig<f64, 6>,
-    /// Sensor conditioning of the six channels.
-    pub conditioner: ConditionerConfig<f64, 6>,
-    /// Task limits.
-    pub guard: GuardConfig<f64, 6>,
-    /// Phases of the normal: thresholds, impact gain scale, speeds, depart.
-    pub phases: PhaseConfig<f64>,
-    /// Path speed, m/s (> 0).
-    pub speed: f64,
-    /// Path acceleration and deceleration, m/s² (> 0).
-    pub acceleration: f64,
-    /// `k_s`, the gain with which twists and increments servo the plan on
-    /// position axes, 1/s (≥ 0).
-    pub servo_gain: f64,
-    /// Time in tracking, after the reference is first reached, before the
-    /// path starts moving, s (≥ 0).
-    pub dwell_before: f64,
-    /// Time at the end of the path before the depart, s (≥ 0).
-    pub dwell_after: f64,
-    /// The task stops after this time, s (> 0).
-    pub timeout: f64,
-    /// Record eq. 12's stiffness and the loop's active stiffness along the
-    /// normal every period (two Jacobians and a 6×6 inverse each).
-    pub record_stiffness: bool,
-}
 
 /// The Pérez-Ubeda et al. 2020 contact task (see the [module docs](self)).
 #[derive(Debug)]
@@ -186,15 +143,8 @@ pub struct ContactTask<P> {
     period: f64,
     /// The core's task tick: conditioning, routing, phases, law, eq. 1, guard.
     tick: TaskController<f64, OuterLaw<f64, 6>, 6, 6>,
-    s: f64,
-    path_speed: f64,
-    tracking_ticks: u64,
-    dwell_before_ticks: u64,
-    dwell_after_ticks: u64,
-    end_ticks: u64,
-    path_started: bool,
-    path_ended: bool,
-    depart_sent: bool,
+    /// The approach and depart commands, the path's progress.
+    program: Program,
     last_guard: Option<GuardFault>,
     tick_count: u64,
     outcome: Outcome,
@@ -202,8 +152,18 @@ pub struct ContactTask<P> {
     events: Vec<TaskEvent>,
 }
 
-fn ticks(seconds: f64, period: f64) -> u64 {
-    (seconds / period).round() as u64
+/// What the task reads of the robot at the start of a period.
+struct Reading {
+    /// The TCP pose (link encoders), base frame.
+    x: Isometry3<f64>,
+    /// The measured wrench on the tool, base frame.
+    measured: Vector6<f64>,
+    /// The same in task axes: the conditioner's six channels.
+    raw: Vector6<f64>,
+    /// The true normal force (from the contact wrench), pressing positive.
+    true_force: f64,
+    /// The plan's pose at the path's progress.
+    plan: Isometry3<f64>,
 }
 
 impl<P: Path> ContactTask<P> {
@@ -228,28 +188,8 @@ impl<P: Path> ContactTask<P> {
             let m = mode_code(loop_cfg.mode);
             return Err(CHECK.error("interface", mode_code(interface.mode()), Rule::Within(Interval::closed(m, m))));
         }
-        CHECK.rule("normal", cfg.normal as f64, Rule::Below(6.0))?;
-        let k = cfg.selection.fsel()[cfg.normal].unsigned_abs() as f64;
-        CHECK.within("selection.fsel", k, Interval::closed(1.0, 6.0)).map_err(|e| e.at_axis(cfg.normal))?;
-        let same = |field: &'static str, v: f64| {
-            if (v - period).abs() > 1e-12 * period {
-                Err(CHECK.error(field, v, Rule::Within(Interval::closed(period, period))))
-            } else {
-                Ok(())
-            }
-        };
-        same("law.limits.period", cfg.law.limits.period)?;
-        same("guard.period", cfg.guard.period)?;
-        same("phases.period", cfg.phases.period)?;
-        CHECK.each("force_ref", &cfg.force_ref, Rule::Finite)?;
-        CHECK.positive("speed", cfg.speed)?;
-        CHECK.positive("acceleration", cfg.acceleration)?;
-        CHECK.non_negative("servo_gain", cfg.servo_gain)?;
-        CHECK.non_negative("dwell_before", cfg.dwell_before)?;
-        CHECK.non_negative("dwell_after", cfg.dwell_after)?;
-        CHECK.positive("timeout", cfg.timeout)?;
-        let length = path.length();
-        CHECK.non_negative("path.length", length)?;
+        cfg.check(period)?;
+        CHECK.non_negative("path.length", path.length())?;
 
         let x = cell.arm().tcp_pose();
         let dev = cfg.frame.to_task(&pose_error(&path.pose(0.0), &x));
@@ -258,26 +198,11 @@ impl<P: Path> ContactTask<P> {
             Interface::Pose => dev,
             _ => Vector6::zeros(),
         };
-        let controller = ForceControllerConfig {
-            conditioner: cfg.conditioner,
-            selection: cfg.selection,
-            guard: cfg.guard,
-            contact_threshold: Vector6::repeat(cfg.phases.contact_threshold),
-        };
-        let tick_cfg = TaskControllerConfig { controller, phases: cfg.phases, normal: cfg.normal, normal_sign: 1.0 };
-        let mut tick = TaskController::new(tick_cfg, OuterLaw::new(cfg.law)?)?;
+        let mut tick = TaskController::new(cfg.tick(), OuterLaw::new(cfg.law)?)?;
         tick.hold(&command);
         Ok(Self {
             tick,
-            s: 0.0,
-            path_speed: 0.0,
-            tracking_ticks: 0,
-            dwell_before_ticks: ticks(cfg.dwell_before, period),
-            dwell_after_ticks: ticks(cfg.dwell_after, period),
-            end_ticks: 0,
-            path_started: false,
-            path_ended: false,
-            depart_sent: false,
+            program: Program::new(&cfg, period),
             last_guard: None,
             tick_count: 0,
             outcome: Outcome::Running,
@@ -302,7 +227,7 @@ impl<P: Path> ContactTask<P> {
 
     /// The path parameter, m.
     pub fn progress(&self) -> f64 {
-        self.s
+        self.program.progress()
     }
 
     /// The law (its gains in force, integral, output).
@@ -324,77 +249,60 @@ impl<P: Path> ContactTask<P> {
         self.events.push(TaskEvent { time_s: self.time(), kind });
     }
 
-    /// The plan's twist at `s` moving at `speed` (base frame).
-    fn plan_twist(&self, speed: f64) -> Vector6<f64> {
-        let l = self.path.length();
-        if speed == 0.0 || l == 0.0 {
-            return Vector6::zeros();
+    /// Step 1 of a period: the robot's state at its start.
+    fn read<E: Environment>(&self, cell: &Workcell<E, 6>) -> Reading {
+        let frame = self.cfg.frame;
+        let measured = cell.measured_wrench();
+        Reading {
+            x: cell.arm().tcp_pose(),
+            measured,
+            raw: frame.to_task(&measured),
+            true_force: self.cfg.selection.forces(&frame.to_task(cell.wrench()))[self.cfg.normal],
+            plan: self.path.pose(self.program.progress()),
         }
-        let ds = (1e-4 * l).min(1e-4);
-        let (a, b) = if self.s + ds <= l { (self.s, self.s + ds) } else { (self.s - ds, self.s) };
-        pose_error(&self.path.pose(a), &self.path.pose(b)) * (speed / ds)
     }
 
     /// One robot period (see the [module docs](self#one-period)). After the
     /// task has ended it only holds the robot.
     pub fn step<E: Environment>(&mut self, cell: &mut Workcell<E, 6>) -> TaskStep {
-        let frame = self.cfg.frame;
-        let n = self.cfg.normal;
+        let (frame, n) = (self.cfg.frame, self.cfg.normal);
         let t = self.time();
-        let x = cell.arm().tcp_pose();
-        let twist = cell.arm().tcp_twist();
-        let measured = cell.measured_wrench();
-        let raw = frame.to_task(&measured);
-        let true_f = self.cfg.selection.forces(&frame.to_task(cell.wrench()))[n];
-        let plan = self.path.pose(self.s);
-        let dev = frame.to_task(&pose_error(&plan, &x));
-        let plan_twist = frame.to_task(&self.plan_twist(self.path_speed));
-
+        let r = self.read(cell);
         if self.outcome != Outcome::Running {
-            let f = self.tick.controller().selection().forces(&raw)[n];
-            let cmd = self.stop_command(&x);
+            let f = self.tick.controller().selection().forces(&r.raw)[n];
+            let cmd = self.interface.stop(&r.x);
             cell.period(&cmd);
             self.tick_count += 1;
             return TaskStep { phase: self.tick.phase(), force: f, command: cmd, outcome: self.outcome };
         }
 
-        // The task program.
-        let program = if self.tick_count == 0 {
-            Some(PhaseCommand::Approach)
-        } else if self.path_ended && !self.depart_sent && self.end_ticks >= self.dwell_after_ticks {
-            self.depart_sent = true;
-            Some(PhaseCommand::Depart)
-        } else {
-            None
-        };
+        let command = self.program.command(self.tick_count);
+        let dev = frame.to_task(&pose_error(&r.plan, &r.x));
+        let plan_twist = frame.to_task(&self.program.plan_twist(&self.path));
         // The path in the interface's units; the measured position such that
         // `position − path` is the deviation from the plan, and on the
         // normal the measured offset from the plan (where its target starts
         // when the law lets go).
-        let path_term = match self.interface {
-            Interface::Pose => Vector6::zeros(),
-            Interface::Increment => -dev + plan_twist * self.period,
-            Interface::Twist | Interface::Speedl(_) => -dev * self.cfg.servo_gain + plan_twist,
-        };
+        let path_term = self.interface.path_term(&dev, &plan_twist, self.period, self.cfg.servo_gain);
         let mut position = path_term + dev;
         position[n] = dev[n];
         let sample = ControllerInput {
-            raw,
+            raw: r.raw,
             gravity: Vector6::zeros(),
             force_ref: self.cfg.force_ref,
             path: path_term,
             position,
-            velocity: frame.to_task(&twist),
+            velocity: frame.to_task(&cell.arm().tcp_twist()),
         };
-        let out = self.tick.step(&TaskInput { sample, sequence: None, command: program }, &mut self.interface.form());
-        let (ph, f) = (out.phase, out.force);
+        let out = self.tick.step(&TaskInput { sample, sequence: None, command }, &mut self.interface.form());
+        let (ph, f) = (out.phase, out.force[n]);
         if let Some(e) = ph.event {
             self.event(TaskEventKind::Phase(e));
         }
         match out.fault {
-            Some(Fault::Sensor(fault)) => return self.stop(cell, &x, StopReason::Sensor(fault), f[n]),
+            Some(Fault::Sensor(fault)) => return self.stop(cell, &r.x, StopReason::Sensor(fault), f),
             Some(Fault::Guard(fault @ GuardFault::ForceLimit { .. })) => {
-                return self.stop(cell, &x, StopReason::ForceLimit(fault), f[n]);
+                return self.stop(cell, &r.x, StopReason::ForceLimit(fault), f);
             }
             Some(Fault::Guard(fault)) if self.last_guard != Some(fault) => self.event(TaskEventKind::Guard(fault)),
             _ => {}
@@ -404,42 +312,34 @@ impl<P: Path> ContactTask<P> {
             _ => None,
         };
 
-        let yb = frame.to_base(&out.command);
-        let cmd = match &mut self.interface {
-            Interface::Pose => Command::Pose(compose(&plan, &yb)),
-            Interface::Increment => Command::Increment(yb),
-            Interface::Twist => Command::Twist(yb),
-            Interface::Speedl(s) => s.command(&yb, &x, self.period),
-        };
-
-        self.record(cell, t, &out, &measured, &plan, true_f);
-
+        let cmd = self.interface.command(&frame.to_base(&out.command), &r.plan, &r.x, self.period);
+        self.record(cell, t, &out, &r);
         cell.period(&cmd);
         self.tick_count += 1;
-        self.advance(ph.path_may_advance, ph.phase == Phase::Tracking);
+        let time = self.time();
+        let events = &mut self.events;
+        self.program.advance(&self.path, ph.path_may_advance, ph.phase == Phase::Tracking, |kind| {
+            events.push(TaskEvent { time_s: time, kind });
+        });
         if ph.phase == Phase::Done {
             self.outcome = Outcome::Completed;
         } else if self.time() >= self.cfg.timeout {
             self.outcome = Outcome::Timeout;
         }
-        TaskStep { phase: ph.phase, force: f[n], command: cmd, outcome: self.outcome }
+        TaskStep { phase: ph.phase, force: f, command: cmd, outcome: self.outcome }
     }
 
     /// One row of [`TASK_COLUMNS`] for the period starting at `t`, before
     /// the robot moves.
-    fn record<E: Environment>(
-        &mut self,
-        cell: &Workcell<E, 6>,
-        t: f64,
-        out: &TaskOutput<f64, 6>,
-        measured: &Vector6<f64>,
-        plan: &Isometry3<f64>,
-        true_f: f64,
-    ) {
+    fn record<E: Environment>(&mut self, cell: &Workcell<E, 6>, t: f64, out: &TaskOutput<f64, 6>, r: &Reading) {
         let n = self.cfg.normal;
-        let x = cell.arm().tcp_pose();
-        let (kz, active) = if self.cfg.record_stiffness { self.stiffness(cell) } else { (f64::NAN, f64::NAN) };
-        let rot = pose_error(plan, &x);
+        let x = &r.x;
+        let (kz, active) = if self.cfg.record_stiffness {
+            record::normal_stiffness(cell, &self.cfg.frame, n)
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        let rot = pose_error(&r.plan, x);
         let fd = if self.cfg.selection.is_force(n) { self.cfg.force_ref[n] } else { 0.0 };
         let ph = &out.phase;
         self.trace.push(&[
@@ -447,60 +347,24 @@ impl<P: Path> ContactTask<P> {
             phase_code(ph.phase),
             fd,
             out.force[n],
-            true_f,
-            measured[0],
-            measured[1],
-            measured[2],
+            r.true_force,
+            r.measured[0],
+            r.measured[1],
+            r.measured[2],
             x.translation.x,
             x.translation.y,
             x.translation.z,
             rot[3],
             rot[4],
             rot[5],
-            self.s,
+            self.program.progress(),
             out.command[n],
             out.law[n],
             ph.gain_scale,
             kz,
             active,
-            if true_f > 0.0 { 1.0 } else { 0.0 },
+            if r.true_force > 0.0 { 1.0 } else { 0.0 },
         ]);
-    }
-
-    /// The path's trapezoidal profile over one period.
-    fn advance(&mut self, may: bool, tracking: bool) {
-        if tracking {
-            self.tracking_ticks += 1;
-        }
-        if self.path_ended {
-            self.end_ticks += 1;
-            return;
-        }
-        let allowed = may && self.tracking_ticks > self.dwell_before_ticks;
-        if !allowed {
-            self.path_speed = 0.0;
-            return;
-        }
-        if !self.path_started {
-            self.path_started = true;
-            self.event(TaskEventKind::PathStart);
-        }
-        let profile = SpeedProfile { speed: self.cfg.speed, acceleration: self.cfg.acceleration };
-        let (s, v, ended) = profile.step(self.s, self.path_speed, self.path.length(), self.period);
-        (self.s, self.path_speed) = (s, v);
-        if ended {
-            self.path_ended = true;
-            self.event(TaskEventKind::PathEnd);
-        }
-    }
-
-    fn stop_command(&mut self, x: &Isometry3<f64>) -> Command {
-        match &mut self.interface {
-            Interface::Pose => Command::Pose(*x),
-            Interface::Increment => Command::Increment(Vector6::zeros()),
-            Interface::Twist => Command::Twist(Vector6::zeros()),
-            Interface::Speedl(s) => s.hold(x),
-        }
     }
 
     fn stop<E: Environment>(
@@ -513,29 +377,10 @@ impl<P: Path> ContactTask<P> {
         self.tick.abort();
         self.event(TaskEventKind::Stop(reason));
         self.outcome = Outcome::Stopped(reason);
-        let cmd = self.stop_command(x);
+        let cmd = self.interface.stop(x);
         cell.period(&cmd);
         self.tick_count += 1;
         TaskStep { phase: self.tick.phase(), force, command: cmd, outcome: self.outcome }
-    }
-
-    /// Eq. 12's stiffness and the loop's active stiffness along the normal.
-    fn stiffness<E: Environment>(&self, cell: &Workcell<E, 6>) -> (f64, f64) {
-        let n = self.cfg.normal;
-        let d = self.cfg.frame.axis(n);
-        let q = cell.arm().link_position();
-        let chain = cell.arm().chain();
-        let block = if n < 3 { 0 } else { 3 };
-        let along = |m: &Matrix6<f64>| d.dot(&(m.fixed_view::<3, 3>(block, block) * d));
-        let kq = Matrix6::from_diagonal(&cell.arm().config().stiffness);
-        let kz = forcectl_model::stiffness::cartesian_stiffness_at(chain, &q, &kq).map_or(f64::NAN, |k| along(&k));
-        let active = cell
-            .inner()
-            .config()
-            .active_matrix(chain, &q)
-            .and_then(|k| k.try_inverse())
-            .map_or(f64::NAN, |c| 1.0 / along(&c));
-        (kz, active)
     }
 
     /// Runs periods until the task ends (completed, stopped or timed out)

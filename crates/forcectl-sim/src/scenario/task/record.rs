@@ -2,9 +2,12 @@
 //! and the metrics of its windows.
 
 use forcectl::{GuardFault, Phase, PhaseEvent, SensorFault};
+use nalgebra::Matrix6;
 
+use super::frame::TaskFrame;
+use crate::env::geometry::Environment;
 use crate::metrics::{ForceMetrics, ImpactMetrics, force_metrics, impact_metrics};
-use crate::robot::Command;
+use crate::robot::{Command, Workcell};
 use crate::trace::Trace;
 
 /// The trace columns of a [`ContactTask`](super::ContactTask), one row per robot period at the
@@ -63,6 +66,27 @@ pub const fn phase_code(p: Phase) -> f64 {
         Phase::Depart => 5.0,
         Phase::Done => 6.0,
     }
+}
+
+/// The stiffness columns of [`TASK_COLUMNS`] along task axis `n` of
+/// `frame`: Pérez-Ubeda et al. 2020 eq. 12's Cartesian stiffness
+/// `J⁻ᵀ K_q J⁻¹` at the link positions (`kz_n_per_m`) and the motion loop's
+/// active stiffness (`active_k_n`); NaN where a matrix is singular.
+pub(super) fn normal_stiffness<E: Environment>(cell: &Workcell<E, 6>, frame: &TaskFrame, n: usize) -> (f64, f64) {
+    let d = frame.axis(n);
+    let q = cell.arm().link_position();
+    let chain = cell.arm().chain();
+    let block = if n < 3 { 0 } else { 3 };
+    let along = |m: &Matrix6<f64>| d.dot(&(m.fixed_view::<3, 3>(block, block) * d));
+    let kq = Matrix6::from_diagonal(&cell.arm().config().stiffness);
+    let kz = forcectl_model::stiffness::cartesian_stiffness_at(chain, &q, &kq).map_or(f64::NAN, |k| along(&k));
+    let active = cell
+        .inner()
+        .config()
+        .active_matrix(chain, &q)
+        .and_then(|k| k.try_inverse())
+        .map_or(f64::NAN, |c| 1.0 / along(&c));
+    (kz, active)
 }
 
 /// Something that happened during a task.
