@@ -4,8 +4,9 @@
 //! configuration errors.
 
 use forcectl::{ConditionerConfig, GuardConfig, OuterLawConfig, OutputLimits, Phase, PhaseConfig, Rule, Selection};
-use forcectl_sim::env::geometry::{Environment, Material, SurfaceContact, SurfaceContactConfig, Workpiece};
-use forcectl_sim::plant::{ElasticArm, ElasticArmConfig};
+use forcectl_model::Chain;
+use forcectl_sim::env::geometry::{Environment, Material, Pad, SurfaceContact, SurfaceContactConfig, Workpiece};
+use forcectl_sim::plant::{ArmPlant, ElasticArm, ElasticArmConfig};
 use forcectl_sim::robot::{
     Command, InnerLoop, InnerLoopConfig, Mapping, Mode, UR3_CARTESIAN_DAMPING, UR3_CARTESIAN_STIFFNESS, Workcell, ur3,
 };
@@ -27,6 +28,11 @@ struct SteppedPlane {
 }
 
 fn plane(height: f64) -> SurfaceContact {
+    padded_plane(height, None)
+}
+
+/// [`plane`] with `pad` between the ball and the plate.
+fn padded_plane(height: f64, pad: Option<Pad>) -> SurfaceContact {
     SurfaceContact::new(SurfaceContactConfig {
         workpiece: Workpiece::Plane {
             point: Point3::new(0.0, 0.0, ur3::STROKE_Z - RADIUS + height),
@@ -34,7 +40,7 @@ fn plane(height: f64) -> SurfaceContact {
         },
         material: Material { friction: 0.0, ..Material::POLYMER },
         tool_radius: RADIUS,
-        pad: None,
+        pad,
         slip_speed: 1e-3,
     })
     .unwrap()
@@ -46,16 +52,22 @@ impl Environment for SteppedPlane {
     }
 }
 
-fn cell(mode: Mode, mapping: Mapping, step: f64, y_step: f64) -> Workcell<SteppedPlane, 6> {
+/// The UR3 1 mm above the surface: its elastic-arm configuration at that
+/// pose, the pose's joints, and its motion loop of `mode` and `mapping`.
+fn ur3_at_start(mode: Mode, mapping: Mapping) -> (ElasticArmConfig<6>, SVector<f64, 6>, InnerLoop<6>) {
     let arm = ur3::load().unwrap();
-    // 1 mm above the surface.
     let q0 = ur3::joints(&arm, &ur3::stroke_pose(0.0, ur3::STROKE_Z + 1e-3), &SVector::from(ur3::STROKE_SEED)).unwrap();
     let cfg = ElasticArmConfig::from_arm(&arm, &q0, 50_000);
     let icfg = InnerLoopConfig::ur3(mode, mapping, &arm.params.stiffness, &cfg.link_inertia, &cfg.motor_inertia);
+    (cfg, q0, InnerLoop::new(icfg, arm.chain).unwrap())
+}
+
+fn cell(mode: Mode, mapping: Mapping, step: f64, y_step: f64) -> Workcell<SteppedPlane, 6> {
+    let (cfg, q0, inner) = ur3_at_start(mode, mapping);
     let mut a = ElasticArm::new(cfg).unwrap();
     a.rest_at(&q0);
     let env = SteppedPlane { near: plane(0.0), far: plane(-step), y_step };
-    Workcell::new(a, InnerLoop::new(icfg, arm.chain).unwrap(), env, None).unwrap()
+    Workcell::new(a, inner, env, None).unwrap()
 }
 
 fn z(v: f64) -> Vector6<f64> {
@@ -307,4 +319,123 @@ fn configuration_errors() {
     let mut cfg = config(1e-3, 2e-3);
     cfg.speed = 0.0;
     assert_eq!(ContactTask::new(cfg, stroke(0.02), iface, &c).unwrap_err().field, "speed");
+}
+
+/// A second [`ArmPlant`]: the UR3's chain with rigid joints — link and
+/// motor one body per joint, of inertia `M + B` and viscous friction
+/// `F_q + F_θ`, no gear spring — stepped by semi-implicit Euler,
+/// `J q̈ = τ + τ_ext − F q̇`.
+struct RigidArm {
+    chain: Chain<f64, 6>,
+    inertia: SVector<f64, 6>,
+    friction: SVector<f64, 6>,
+    q: SVector<f64, 6>,
+    qd: SVector<f64, 6>,
+    step_ns: u64,
+    time_ns: u64,
+}
+
+impl RigidArm {
+    /// The rigid counterpart of `cfg`, at rest at `q`.
+    fn new(cfg: &ElasticArmConfig<6>, q: SVector<f64, 6>) -> Self {
+        Self {
+            chain: cfg.chain,
+            inertia: cfg.link_inertia + cfg.motor_inertia,
+            friction: cfg.link_friction + cfg.motor_friction,
+            q,
+            qd: SVector::zeros(),
+            step_ns: cfg.step_ns,
+            time_ns: 0,
+        }
+    }
+}
+
+impl ArmPlant<6> for RigidArm {
+    fn chain(&self) -> &Chain<f64, 6> {
+        &self.chain
+    }
+    fn step_ns(&self) -> u64 {
+        self.step_ns
+    }
+    fn time_ns(&self) -> u64 {
+        self.time_ns
+    }
+    fn link_position(&self) -> SVector<f64, 6> {
+        self.q
+    }
+    fn link_velocity(&self) -> SVector<f64, 6> {
+        self.qd
+    }
+    fn motor_position(&self) -> SVector<f64, 6> {
+        self.q
+    }
+    fn motor_velocity(&self) -> SVector<f64, 6> {
+        self.qd
+    }
+    fn step_external(&mut self, tau: &SVector<f64, 6>, _wrench: &Vector6<f64>, tau_ext: &SVector<f64, 6>) {
+        let h = self.step_ns as f64 * 1e-9;
+        let qdd = (tau + tau_ext - self.friction.component_mul(&self.qd)).component_div(&self.inertia);
+        self.qd += qdd * h;
+        self.q += self.qd * h;
+        self.time_ns += self.step_ns;
+    }
+}
+
+/// The same task on another arm plant: [`phases_of_the_task`]'s stroke with
+/// the PI velocity interface, on [`RigidArm`] in place of the elastic arm,
+/// both pressing through the polishing pad of Pérez-Ubeda et al. 2020 §5.1
+/// (`Pad::POLISHING`, 10⁴ N/m: on the bare 10⁶ N/m plate the rigid arm,
+/// with no joint springs to soften the impact, bounces off and loses the
+/// contact). Eq. 25's integral leaves the P law no steady-state force error
+/// (Pérez-Ubeda et al. 2020 §4.4.3), so on both arms the force over the
+/// stroke is 5 N within 2 % (measured 0.16 %), through the same phases; the
+/// pad is far softer than either arm, so the rigid arm's mean force is the
+/// elastic arm's within 0.1 % (measured 2e-6) and the approach meets the
+/// surface on the same period. Without joint springs there is no eq. 12
+/// stiffness (NaN), while the loop's active stiffness is recorded.
+#[test]
+fn contact_task_runs_on_another_arm_plant() {
+    let run = |rigid: bool| {
+        let mut cfg = config(2e-3, 2e-3);
+        cfg.phases = PhaseConfig { depart_distance: 0.01, ..cfg.phases };
+        cfg.record_stiffness = true;
+        let (arm, q0, inner) = ur3_at_start(Mode::AbsolutePosition, Mapping::JacobianTranspose);
+        let iface = Interface::Speedl(Speedl::new(inner.config()).unwrap());
+        let pad = Some(Pad::POLISHING);
+        let env = SteppedPlane { near: padded_plane(0.0, pad), far: padded_plane(0.0, pad), y_step: 1.0 };
+        if rigid {
+            let mut c = Workcell::new(RigidArm::new(&arm, q0), inner, env, None).unwrap();
+            ContactTask::new(cfg, stroke(0.02), iface, &c).unwrap().run(&mut c)
+        } else {
+            let mut a = ElasticArm::new(arm).unwrap();
+            a.rest_at(&q0);
+            let mut c = Workcell::new(a, inner, env, None).unwrap();
+            ContactTask::new(cfg, stroke(0.02), iface, &c).unwrap().run(&mut c)
+        }
+    };
+    let (elastic, rigid) = (run(false), run(true));
+    let phases = |r: &forcectl_sim::scenario::task::TaskResult| -> Vec<Phase> {
+        r.events
+            .iter()
+            .filter_map(|e| match e.kind {
+                TaskEventKind::Phase(p) => Some(p.to),
+                _ => None,
+            })
+            .collect()
+    };
+    assert_eq!(rigid.outcome, Outcome::Completed);
+    assert_eq!(phases(&rigid), [Phase::Approach, Phase::Impact, Phase::Tracking, Phase::Depart, Phase::Done]);
+    assert_eq!(phases(&rigid), phases(&elastic));
+    for r in [&elastic, &rigid] {
+        let m = r.tracking_metrics(1.0).unwrap();
+        assert!(m.error_pct < 2.0, "{m:?}");
+        assert_eq!(*r.column("path_s_m").last().unwrap(), 0.02);
+    }
+    let mean = |r: &forcectl_sim::scenario::task::TaskResult| r.tracking_metrics(1.0).unwrap().mean;
+    let (me, mr) = (mean(&elastic), mean(&rigid));
+    assert!((mr - me).abs() < 1e-3 * me, "mean force {mr} N on the rigid arm, {me} N on the elastic arm");
+    assert_eq!(rigid.contact_time(), elastic.contact_time());
+    assert!(rigid.column("kz_n_per_m").iter().all(|k| k.is_nan()));
+    assert!(elastic.column("kz_n_per_m").iter().all(|k| k.is_finite()));
+    assert!(rigid.column("active_k_n").iter().all(|k| k.is_finite() && *k > 0.0));
 }

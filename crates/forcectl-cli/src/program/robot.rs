@@ -30,7 +30,7 @@ pub trait Robot<const M: usize> {
     fn joint_setpoint(&self) -> SVector<f64, 6>;
 }
 
-/// Where the interpreter's log messages go; [`Interpreter::tick`] calls it
+/// Where the interpreter's log messages go; [`Interpreter::tick`](super::Interpreter::tick) calls it
 /// a few times per tick and it must not block.
 pub trait Logger {
     /// One message stamped `time_ns`.

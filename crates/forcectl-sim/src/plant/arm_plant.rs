@@ -47,6 +47,17 @@ pub trait ArmPlant<const N: usize> {
     fn tcp_pose(&self) -> Isometry3<f64> {
         self.chain().fk(&self.link_position())
     }
+    /// The TCP twist at the link positions and velocities, base frame:
+    /// `J(q) q̇` (translation, then rotation).
+    fn tcp_twist(&self) -> Vector6<f64> {
+        self.chain().jacobian(&self.link_position()) * self.link_velocity()
+    }
+    /// The joint stiffness `K_q` per joint, N m/rad, from which Pérez-Ubeda
+    /// et al. 2020 eq. 12 builds the Cartesian stiffness `J⁻ᵀ K_q J⁻¹`;
+    /// `None` for a plant without joint springs (a rigid arm).
+    fn joint_stiffness(&self) -> Option<SVector<f64, N>> {
+        None
+    }
 }
 
 impl<const N: usize> ArmPlant<N> for ElasticArm<N> {
@@ -76,5 +87,11 @@ impl<const N: usize> ArmPlant<N> for ElasticArm<N> {
     }
     fn tcp_pose(&self) -> Isometry3<f64> {
         ElasticArm::tcp_pose(self)
+    }
+    fn tcp_twist(&self) -> Vector6<f64> {
+        ElasticArm::tcp_twist(self)
+    }
+    fn joint_stiffness(&self) -> Option<SVector<f64, N>> {
+        Some(self.config().stiffness)
     }
 }

@@ -10,7 +10,9 @@
 //! reaching the reference force (5 N or 10 N). When the force reference was
 //! reached, the robot started a controlled movement on the Y direction,
 //! maintaining the pressure force over the workpiece surface." [`ContactTask`]
-//! runs that task, one robot period at a time, on a [`Workcell`]: the core's
+//! runs that task, one robot period at a time, on a [`Workcell`] with any
+//! [`ArmPlant`] (the elastic arm by default, or another arm model such as a
+//! physics engine's): the core's
 //! [`PhaseMachine`](forcectl::PhaseMachine) decides the phase, the core's [`OuterLaw`] (Pérez-Ubeda et al. 2020
 //! Table 1) closes the force loop, and the command goes to the robot's own
 //! motion loop as a pose, an increment or a twist, according to the loop's
@@ -21,7 +23,7 @@
 //! # The task frame and the hybrid command
 //!
 //! The task is written in a fixed task frame `R` (its axes in the base
-//! frame; translations first, then rotations). The [`Selection`] (FSEL)
+//! frame; translations first, then rotations). The [`Selection`](forcectl::Selection) (FSEL)
 //! says which task axes are force controlled and on which channel of the
 //! measured wrench they read their force: the wrench the sensor measures on
 //! the tool ([`Workcell::measured_wrench`]), expressed in the task frame, is
@@ -67,7 +69,7 @@
 //! 1. Read the robot at `t_k`: TCP pose and twist (link encoders), the
 //!    sensor's held sample turned into the task frame.
 //! 2. Condition it (the core's [`Conditioner`](forcectl::Conditioner)) and route it
-//!    ([`Selection::forces`]); a faulted sample stops the task.
+//!    ([`Selection::forces`](forcectl::Selection::forces)); a faulted sample stops the task.
 //! 3. The phase machine, on the normal's force, with the task program's
 //!    command: `Approach` on the first period, `Depart` once the path has
 //!    been covered and [`TaskConfig::dwell_after`] has passed.
@@ -88,7 +90,7 @@
 //!    causing an emergency stop"): the phase machine is aborted, the robot
 //!    is sent a stop (its pose held, a zero increment or twist) and the task
 //!    ends.
-//! 6. `y` in the base frame, as the loop's [`Command`]; one
+//! 6. `y` in the base frame, as the loop's [`Command`](crate::robot::Command); one
 //!    [`Workcell::period`].
 //! 7. The path advances only while the phase machine allows it
 //!    ([`PhaseOutput::path_may_advance`](forcectl::PhaseOutput), i.e. in
@@ -115,6 +117,7 @@ use forcectl_model::pose_error;
 use nalgebra::{Isometry3, Vector6};
 
 use crate::env::geometry::Environment;
+use crate::plant::ArmPlant;
 use crate::robot::Workcell;
 use crate::trace::Trace;
 use config::CHECK;
@@ -176,11 +179,11 @@ impl<P: Path> ContactTask<P> {
     /// `dwell_before`, `dwell_after`, `timeout`, `path.length`, `interface`
     /// (the loop mode it needs, 0 absolute, 1 incremental, 2 velocity), and
     /// those of the core's blocks.
-    pub fn new<E: Environment>(
+    pub fn new<E: Environment, A: ArmPlant<6>>(
         cfg: TaskConfig,
         path: P,
         interface: Interface,
-        cell: &Workcell<E, 6>,
+        cell: &Workcell<E, 6, A>,
     ) -> Result<Self, ConfigError> {
         let loop_cfg = cell.inner().config();
         let period = loop_cfg.period_s();
@@ -250,7 +253,7 @@ impl<P: Path> ContactTask<P> {
     }
 
     /// Step 1 of a period: the robot's state at its start.
-    fn read<E: Environment>(&self, cell: &Workcell<E, 6>) -> Reading {
+    fn read<E: Environment, A: ArmPlant<6>>(&self, cell: &Workcell<E, 6, A>) -> Reading {
         let frame = self.cfg.frame;
         let measured = cell.measured_wrench();
         Reading {
@@ -264,7 +267,7 @@ impl<P: Path> ContactTask<P> {
 
     /// One robot period (see the [module docs](self#one-period)). After the
     /// task has ended it only holds the robot.
-    pub fn step<E: Environment>(&mut self, cell: &mut Workcell<E, 6>) -> TaskStep {
+    pub fn step<E: Environment, A: ArmPlant<6>>(&mut self, cell: &mut Workcell<E, 6, A>) -> TaskStep {
         let (frame, n) = (self.cfg.frame, self.cfg.normal);
         let t = self.time();
         let r = self.read(cell);
@@ -331,7 +334,13 @@ impl<P: Path> ContactTask<P> {
 
     /// One row of [`TASK_COLUMNS`] for the period starting at `t`, before
     /// the robot moves.
-    fn record<E: Environment>(&mut self, cell: &Workcell<E, 6>, t: f64, out: &TaskOutput<f64, 6>, r: &Reading) {
+    fn record<E: Environment, A: ArmPlant<6>>(
+        &mut self,
+        cell: &Workcell<E, 6, A>,
+        t: f64,
+        out: &TaskOutput<f64, 6>,
+        r: &Reading,
+    ) {
         let n = self.cfg.normal;
         let x = &r.x;
         let (kz, active) = if self.cfg.record_stiffness {
@@ -367,9 +376,9 @@ impl<P: Path> ContactTask<P> {
         ]);
     }
 
-    fn stop<E: Environment>(
+    fn stop<E: Environment, A: ArmPlant<6>>(
         &mut self,
-        cell: &mut Workcell<E, 6>,
+        cell: &mut Workcell<E, 6, A>,
         x: &Isometry3<f64>,
         reason: StopReason,
         force: f64,
@@ -385,7 +394,7 @@ impl<P: Path> ContactTask<P> {
 
     /// Runs periods until the task ends (completed, stopped or timed out)
     /// and returns the record.
-    pub fn run<E: Environment>(mut self, cell: &mut Workcell<E, 6>) -> TaskResult {
+    pub fn run<E: Environment, A: ArmPlant<6>>(mut self, cell: &mut Workcell<E, 6, A>) -> TaskResult {
         while self.outcome == Outcome::Running {
             self.step(cell);
         }

@@ -7,6 +7,7 @@ use nalgebra::Matrix6;
 use super::frame::TaskFrame;
 use crate::env::geometry::Environment;
 use crate::metrics::{ForceMetrics, ImpactMetrics, force_metrics, impact_metrics};
+use crate::plant::ArmPlant;
 use crate::robot::{Command, Workcell};
 use crate::trace::Trace;
 
@@ -71,15 +72,23 @@ pub const fn phase_code(p: Phase) -> f64 {
 /// The stiffness columns of [`TASK_COLUMNS`] along task axis `n` of
 /// `frame`: Pérez-Ubeda et al. 2020 eq. 12's Cartesian stiffness
 /// `J⁻ᵀ K_q J⁻¹` at the link positions (`kz_n_per_m`) and the motion loop's
-/// active stiffness (`active_k_n`); NaN where a matrix is singular.
-pub(super) fn normal_stiffness<E: Environment>(cell: &Workcell<E, 6>, frame: &TaskFrame, n: usize) -> (f64, f64) {
+/// active stiffness (`active_k_n`); NaN where a matrix is singular, and
+/// `kz_n_per_m` NaN for an arm without joint springs
+/// ([`ArmPlant::joint_stiffness`]).
+pub(super) fn normal_stiffness<E: Environment, A: ArmPlant<6>>(
+    cell: &Workcell<E, 6, A>,
+    frame: &TaskFrame,
+    n: usize,
+) -> (f64, f64) {
     let d = frame.axis(n);
     let q = cell.arm().link_position();
     let chain = cell.arm().chain();
     let block = if n < 3 { 0 } else { 3 };
     let along = |m: &Matrix6<f64>| d.dot(&(m.fixed_view::<3, 3>(block, block) * d));
-    let kq = Matrix6::from_diagonal(&cell.arm().config().stiffness);
-    let kz = forcectl_model::stiffness::cartesian_stiffness_at(chain, &q, &kq).map_or(f64::NAN, |k| along(&k));
+    let kz = cell.arm().joint_stiffness().map_or(f64::NAN, |k| {
+        let kq = Matrix6::from_diagonal(&k);
+        forcectl_model::stiffness::cartesian_stiffness_at(chain, &q, &kq).map_or(f64::NAN, |k| along(&k))
+    });
     let active = cell
         .inner()
         .config()
