@@ -3,9 +3,14 @@
 //! under the split timing), with the force sensor's noise, 10 s of PRBS.
 
 use forcectl_sim::design::{C64, DiscreteTf, ForceLoop, GainSearch, roots};
+use forcectl_sim::env::geometry::Material;
 use forcectl_sim::identify::{ArxSearch, Identification, identify};
 use forcectl_sim::plant::TfPlant;
-use forcectl_sim::scenario::excite::{Excitation, ExcitationRun, run_excitation};
+use forcectl_sim::scenario::excite::{
+    ArmExcitation, Excitation, ExcitationRun, impulse_response as arm_impulse_response, run_arm_excitation,
+    run_excitation,
+};
+use forcectl_sim::scenario::seed2::Ur3;
 use forcectl_sim::scenario::{StepHook, StepPlant, StepScenario, run_step, run_step_with};
 
 const XI: f64 = 0.997;
@@ -174,5 +179,67 @@ fn identify_design_and_run_again() {
             assert!(po > 10.0 && (ao - po).abs() <= 0.2 * po, "{what}");
         }
         assert!((as_ - ps).abs() <= 0.2 * ps, "{what}");
+    }
+}
+
+/// The dominant pole pair of a sampled impulse response: the roots of the
+/// second-order recursion `h(k) = p1 h(k−1) + p2 h(k−2)` fitted by least
+/// squares to its taps `from..to` (Prony's method on the tail, where the
+/// slowest mode is left).
+fn dominant_pair(h: &[f64], from: usize, to: usize) -> Vec<C64> {
+    let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for k in from..to {
+        let (x1, x2, y) = (h[k - 1], h[k - 2], h[k]);
+        s11 += x1 * x1;
+        s12 += x1 * x2;
+        s22 += x2 * x2;
+        r1 += x1 * y;
+        r2 += x2 * y;
+    }
+    let det = s11 * s22 - s12 * s12;
+    let (p1, p2) = ((r1 * s22 - r2 * s12) / det, (s11 * r2 - s12 * r1) / det);
+    roots(&[1.0, -p1, -p2]).unwrap()
+}
+
+/// The elastic-joint UR3 of Pérez-Ubeda et al. 2020 on the absolute
+/// position loop by the Jacobian transpose (eq. 37: 1000 N/m, 40 N s/m,
+/// link encoders, 8 ms) pressing 5 N on polymer and on aluminium, the
+/// HEX-EB165's noise (0.1 N) and resolution (0.1 N), 10 s of PRBS of
+/// ±0.2 mm (±0.2 N at the static stiffness; the arm's lightly damped mode
+/// makes the force swing by ±1.5 N). The truth is the cell's own impulse
+/// response from command to force, measured noise-free with the loop open
+/// at the preload's depth. Its delay is one sample (the command acts from
+/// the tick it is given, the force is read at the next), its sum the static
+/// stiffness (997 of 999 N/m over 2 s on polymer), and its critical gain
+/// with ξ = 0.997 1.400e-4 m/N on polymer, 2.084e-4 m/N on aluminium; the
+/// identified ones were 1.436e-4 and 2.055e-4 (2.6 % and 1.4 % off). The
+/// mode that sets the critical gain, the pair fitted to the tail of the true
+/// impulse response (`0.128 ± 0.931i` on polymer, `0.114 ± 0.940i` on
+/// aluminium: |z| = 0.94, 27 Hz), is within 0.02 of an identified pole
+/// (found within 0.006).
+#[test]
+fn elastic_ur3_on_polymer_and_aluminium() {
+    let ur3 = Ur3::load().unwrap();
+    for (name, material) in [("polymer", Material::POLYMER), ("aluminium", Material::ALUMINIUM)] {
+        let ex = ArmExcitation::ur3(&ur3, material, 1).unwrap();
+        let k_se = ex.nominal_stiffness(&ur3).unwrap();
+        let depth = ex.force_ref / k_se;
+        let h = arm_impulse_response(&ur3, &ex, depth, 0.1 * depth, 2_000_000_000, 250).unwrap();
+        assert!((h.iter().sum::<f64>() / k_se - 1.0).abs() < 0.01, "{name}: sum {}", h.iter().sum::<f64>());
+        let k_true = critical(h.clone(), ex.period_ns(), 1e-3 / k_se, 1e2 / k_se);
+        let true_pair = dominant_pair(&h, 20, 200);
+        let run = run_arm_excitation(&ur3, &ex).unwrap();
+        let (u, y) = run.window();
+        assert_eq!(u.len(), 1250, "{name}: 10 s at 8 ms");
+        let id = identify(&u, &y, ex.period_ns(), &ArxSearch::default()).unwrap();
+        let m = &id.model;
+        let k = m.force_loop(XI).unwrap().critical_gain(&GainSearch::default()).unwrap();
+        let poles = m.poles().unwrap();
+        assert_eq!(m.delay, delay_of(&h), "{name}");
+        assert_eq!(m.delay, 1, "{name}");
+        assert!((k / k_true - 1.0).abs() < 0.05, "{name}: {k} vs {k_true}");
+        for z in &true_pair {
+            assert!(nearest(*z, &poles) < 0.02, "{name}: true pole {z}, identified {poles:?}");
+        }
     }
 }

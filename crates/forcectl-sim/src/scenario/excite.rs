@@ -4,12 +4,21 @@
 //! to the command while the force sensor's noise is on the measured force.
 //! The trace is what [`identify`](crate::identify::identify) fits: the
 //! applied command `command_rad` and the measured force `force_n`.
+//!
+//! [`ArmExcitation`] is the same experiment on the elastic-joint UR3 of
+//! Pérez-Ubeda et al. 2020 (the cell of [`seed2`](super::seed2)) pressing its
+//! ball on a plate; [`impulse_response`] measures that cell's own response
+//! from command to force, noise-free and with the loop open, the truth an
+//! identified model is checked against.
 
-use forcectl::ConfigError;
 use forcectl::validate::Check;
-use nalgebra::{UnitQuaternion, Vector6};
+use forcectl::{ConfigError, IncrementalPi, IncrementalPiConfig, OutputLimits};
+use nalgebra::{SVector, UnitQuaternion, Vector6};
 
+use super::seed2::{Loop, Seed2Error, Surface, Ur3, sensor_config};
 use super::step::{StepHook, StepPlant, StepResult, StepScenario, run_step_with};
+use crate::env::geometry::{Material, SurfaceContact};
+use crate::robot::{Command, UR3_PERIOD_NS, Workcell, ur3};
 use crate::sensor::{ForceSensor, ForceSensorConfig};
 
 const CHECK: Check = Check::new("Excitation");
@@ -45,6 +54,12 @@ impl Prbs {
     pub fn new(order: u32) -> Result<Self, ConfigError> {
         CHECK.within("prbs_order", order as f64, forcectl::Interval::closed(5.0, 15.0))?;
         Ok(Self { order, state: (1 << order) - 1 })
+    }
+
+    /// The shortest order (5 to 15) whose period covers `bits` bits (15 for
+    /// more than `2¹⁵ − 1`).
+    pub fn covering(bits: u64) -> u32 {
+        (5..=15).find(|n| (1u64 << n) > bits).unwrap_or(15)
     }
 
     /// Bits per period, `2ⁿ − 1`.
@@ -183,6 +198,196 @@ pub fn run_excitation(ex: &Excitation) -> Result<ExcitationRun, ConfigError> {
         Hook { sensor: ForceSensor::new(ex.sensor)?, prbs: Prbs::new(ex.prbs_order)?, amplitude: ex.amplitude, window };
     let result = run_step_with(sc, &mut hook)?;
     Ok(ExcitationRun { result, window_ns: window })
+}
+
+/// An identification experiment on the elastic-joint UR3 of Pérez-Ubeda et
+/// al. 2020: the cell of [`Ur3::cell`] on the absolute position loop by the
+/// Jacobian transpose, `τ = Jᵀ (K_px e − K_dx ẋ)` (Pérez-Ubeda et al. 2020
+/// eq. 37, 1000 N/m and 40 N s/m: the loop under the velocity interface of
+/// the paper's force control, [`Loop::Velocity`], and of the CLI's polishing
+/// cell), the TCP pose its target, link encoders, the HEX-EB165 with
+/// its noise (0.1 N) and 0.1 N resolution ([`sensor_config`]), a level
+/// plate of `material`.
+///
+/// The command `u` is the depth of the commanded TCP below the height at
+/// which the ball touches the plate, m (so that a larger command presses
+/// harder); the force the normal force `−F_z` of the sensor's reading. A
+/// slow integral law (Nemec & Zlajpah 1994 eq. 9 with `ξ = 0`) holds the
+/// reference from the start (the arm at rest with the ball touching the
+/// plate, the law's output at the preload's depth) at the loop gain
+/// `hold_gain` per tick; from `start_ns` a PRBS of `±amplitude` m, one bit per 8 ms period, is added to
+/// its command.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmExcitation {
+    /// The plate's material.
+    pub material: Material,
+    /// The force held, N (> 0).
+    pub force_ref: f64,
+    /// Loop gain `K_f K_se` of the integral hold per tick, in (0, 0.5];
+    /// `K_se` is [`ArmExcitation::nominal_stiffness`].
+    pub hold_gain: f64,
+    /// Amplitude of the PRBS, m (> 0, less than the preload's depth
+    /// `force_ref / K_se`, so that the ball does not lift off).
+    pub amplitude: f64,
+    /// Start of the PRBS, ns (the approach and the hold settle before).
+    pub start_ns: u64,
+    /// End of the run, ns (after `start_ns`).
+    pub duration_ns: u64,
+    /// Order of the PRBS (5 to 15).
+    pub prbs_order: u32,
+    /// Seed of the sensor's noise.
+    pub seed: u64,
+}
+
+impl ArmExcitation {
+    /// On `material`: 5 N held (the force of Pérez-Ubeda et al. 2020 §6),
+    /// the hold at a loop gain of 0.03 per tick (τ ≈ 0.27 s), from 3 s a PRBS
+    /// of order 11 whose amplitude gives ±1 N at the nominal stiffness, for
+    /// 10 s (1250 samples).
+    pub fn ur3(ur3: &Ur3, material: Material, seed: u64) -> Result<Self, Seed2Error> {
+        let mut ex = Self {
+            material,
+            force_ref: 5.0,
+            hold_gain: 0.03,
+            amplitude: 0.0,
+            start_ns: 3_000_000_000,
+            duration_ns: 13_000_000_000,
+            prbs_order: 11,
+            seed,
+        };
+        ex.amplitude = 0.2 / ex.nominal_stiffness(ur3)?;
+        Ok(ex)
+    }
+
+    /// The static stiffness from command to force, N/m: the loop's
+    /// compliance along z at the pressing pose ([`Ur3::compliance_z`]) in
+    /// series with the plate's.
+    pub fn nominal_stiffness(&self, ur3: &Ur3) -> Result<f64, Seed2Error> {
+        let q = ur3.joints(0.0, ur3::STROKE_Z)?;
+        Ok(1.0 / (ur3.compliance_z(Loop::Velocity, &q) + 1.0 / self.material.stiffness))
+    }
+
+    /// The period, ns (the UR3's 8 ms).
+    pub fn period_ns(&self) -> u64 {
+        UR3_PERIOD_NS
+    }
+
+    /// End of the excitation: one PRBS period after its start, or the end
+    /// of the run.
+    pub fn end_ns(&self) -> u64 {
+        let bits = (1u64 << self.prbs_order) - 1;
+        (self.start_ns + bits * self.period_ns()).min(self.duration_ns)
+    }
+}
+
+/// What [`run_arm_excitation`] and [`impulse_response`] record, one sample
+/// per period.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ArmRun {
+    /// Sample times, ns.
+    pub time_ns: Vec<u64>,
+    /// The applied command (law plus excitation), m.
+    pub command: Vec<f64>,
+    /// The measured normal force, N.
+    pub force: Vec<f64>,
+    /// Start and end of the excitation, ns.
+    pub window_ns: (u64, u64),
+}
+
+impl ArmRun {
+    /// Command and force inside the excitation window.
+    pub fn window(&self) -> (Vec<f64>, Vec<f64>) {
+        let keep = |k: &usize| self.time_ns[*k] >= self.window_ns.0 && self.time_ns[*k] < self.window_ns.1;
+        let idx: Vec<usize> = (0..self.time_ns.len()).filter(keep).collect();
+        (idx.iter().map(|&k| self.command[k]).collect(), idx.iter().map(|&k| self.force[k]).collect())
+    }
+}
+
+/// The cell's loop: each period the normal force is read, `command(k,
+/// force)` gives the depth, the cell runs one period to the pose at that
+/// depth.
+fn drive_arm(
+    ur3: &Ur3,
+    material: Material,
+    sensor: ForceSensorConfig,
+    periods: u64,
+    mut command: impl FnMut(u64, f64) -> f64,
+) -> Result<ArmRun, Seed2Error> {
+    let (cell, _) = ur3.cell(Loop::Velocity, &Surface::nominal(material), 0.0, 0)?;
+    // The same cell with the experiment's sensor, the arm at rest with the
+    // ball touching the plate.
+    let mut arm = cell.arm().clone();
+    arm.rest_at(&ur3.joints(0.0, ur3::STROKE_Z)?);
+    let env = SurfaceContact::new(cell.env().config().clone())?;
+    let mut cell = Workcell::new(arm, cell.inner().clone(), env, Some(ForceSensor::new(sensor)?))?;
+    let period = UR3_PERIOD_NS;
+    let mut run = ArmRun::default();
+    for k in 0..periods {
+        let force = -cell.reading()[2];
+        let u = command(k, force);
+        run.time_ns.push(k * period);
+        run.command.push(u);
+        run.force.push(force);
+        cell.period(&Command::Pose(ur3::stroke_pose(0.0, ur3::STROKE_Z - u)));
+    }
+    Ok(run)
+}
+
+/// Runs the experiment (see [`ArmExcitation`]).
+///
+/// Errors: `force_ref`, `amplitude` not > 0, `hold_gain` outside (0, 0.5],
+/// `amplitude` not below the preload's depth, `start_ns` not before
+/// `duration_ns` (block `"Excitation"`); a bad PRBS order; the UR3 model or
+/// its reach ([`Seed2Error`]).
+pub fn run_arm_excitation(ur3: &Ur3, ex: &ArmExcitation) -> Result<ArmRun, Seed2Error> {
+    CHECK.positive("force_ref", ex.force_ref)?;
+    CHECK.within("hold_gain", ex.hold_gain, forcectl::Interval::open_closed(0.0, 0.5))?;
+    let k_se = ex.nominal_stiffness(ur3)?;
+    let depth = ex.force_ref / k_se;
+    CHECK.within("amplitude", ex.amplitude, forcectl::Interval::open(0.0, depth))?;
+    CHECK.within("start_ns", ex.start_ns as f64, forcectl::Interval::closed_open(0.0, ex.duration_ns as f64))?;
+    let mut prbs = Prbs::new(ex.prbs_order)?;
+    let t = ex.period_ns() as f64 * 1e-9;
+    // A pure integrator (ξ = 0) at K_f = hold_gain / K_se from the
+    // preload's depth; the rate limit lets the excitation's bits through.
+    let rate = 4.0 * ex.amplitude / t;
+    let limits = OutputLimits { max: SVector::repeat(0.05), max_rate: SVector::repeat(rate), period: t };
+    let gain = SVector::<f64, 1>::repeat(ex.hold_gain / k_se);
+    let mut law = IncrementalPi::new(IncrementalPiConfig { gain, xi: SVector::zeros(), limits })?;
+    law.reset(&SVector::repeat(depth), &SVector::zeros());
+    let window = (ex.start_ns, ex.end_ns());
+    let periods = ex.duration_ns.div_ceil(ex.period_ns());
+    let mut run = drive_arm(ur3, ex.material, sensor_config(ex.seed), periods, |k, force| {
+        let hold = law.step(&SVector::repeat(ex.force_ref - force))[0];
+        let now = k * ex.period_ns();
+        if now >= window.0 && now < window.1 { hold + ex.amplitude * prbs.next_value() } else { hold }
+    })?;
+    run.window_ns = window;
+    Ok(run)
+}
+
+/// The sampled impulse response from command to force of the experiment's
+/// cell, measured in the simulator itself (not from a model): noise-free
+/// (the sensor's sampling kept, its noise and resolution removed), the loop
+/// open at the command `depth` m (held from the start, the pulse after
+/// `settle_ns`), the force with a pulse of `pulse` m at one tick minus the
+/// force without it, per metre, for `taps` ticks from the pulse.
+pub fn impulse_response(
+    ur3: &Ur3,
+    ex: &ArmExcitation,
+    depth: f64,
+    pulse: f64,
+    settle_ns: u64,
+    taps: usize,
+) -> Result<Vec<f64>, Seed2Error> {
+    let sensor = ForceSensorConfig { noise_std: Vector6::zeros(), resolution: Vector6::zeros(), ..sensor_config(0) };
+    let at = settle_ns / ex.period_ns();
+    let periods = at + taps as u64;
+    let force = |p: f64| {
+        drive_arm(ur3, ex.material, sensor, periods, |k, _| depth + if k == at { p } else { 0.0 }).map(|r| r.force)
+    };
+    let (base, hit) = (force(0.0)?, force(pulse)?);
+    Ok((0..taps).map(|j| (hit[at as usize + j] - base[at as usize + j]) / pulse).collect())
 }
 
 #[cfg(test)]
