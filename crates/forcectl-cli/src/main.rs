@@ -317,6 +317,9 @@ pub(crate) struct RunArgs {
     /// Seed of the simulated sensor's noise.
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
+    /// The identification experiment (--identify and its settings).
+    #[command(flatten)]
+    pub(crate) excitation: commands::excitation::ExcitationArgs,
 }
 
 /// The plant of `forcectl identify --simulate`.

@@ -8,20 +8,28 @@
 //! program (approach taught location 1, CALIBRATE FS, FSEL on the cell's
 //! pressing axis, FTRACK the force UNTIL TIME). Ctrl-C and every fault end
 //! the run with zero corrections sent and the reason printed.
+//!
+//! With `--mcap` the loop is logged as `forcectl run` logs it (the same
+//! interpreter messages through the same non-blocking queue); `--identify`
+//! adds the identification experiment of [`excitation`](super::excitation)
+//! to the corrections.
 
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use forcectl_cli::program::exec::step;
-use forcectl_cli::program::{CellSpec, Interpreter, NullLogger, RunConfig, Status, check, parse};
+use forcectl_cli::program::exec::{SinkLogger, step};
+use forcectl_cli::program::{CellSpec, Interpreter, Logger, NullLogger, RunConfig, Status, Task, check, parse};
 use forcectl_link::link::{Egm, Interface, Link, LinkConfig, NetFt, Rsi, StepLimits};
 use forcectl_link::netft::Scale;
 use forcectl_link::rsi::SenType;
 use forcectl_link::transport::Peer;
+use forcectl_log::{Event, LogMessage, LogSink, LogWriter};
 
+use super::excitation::{ExcitationArgs, ExcitationLimits, ExcitedLogger, ExcitedRobot, MAX_DEVIATION};
 use super::link_cell::{Cell, LinkRobot, Model, Spec};
+use super::run::{LOG_QUEUE, log_summary};
 use crate::error::CliError;
 
 /// The robot interface.
@@ -91,6 +99,13 @@ pub(crate) struct DriveArgs {
     /// Stop after this many cycles.
     #[arg(long, value_name = "N", default_value_t = 1_000_000)]
     pub(crate) max_cycles: u64,
+    /// Write the drive loop as an MCAP log, in the format of `forcectl run --mcap`; its folder
+    /// must exist.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub(crate) mcap: Option<std::path::PathBuf>,
+    /// The identification experiment (--identify and its settings).
+    #[command(flatten)]
+    pub(crate) excitation: ExcitationArgs,
 }
 
 fn parse_netft(s: &str) -> Result<SocketAddr, String> {
@@ -215,7 +230,7 @@ fn drive_spec<I: Interface>(
 }
 
 fn drive<I: Interface, const M: usize>(
-    mut robot: LinkRobot<I, M>,
+    robot: LinkRobot<I, M>,
     source: &str,
     spec: CellSpec<M>,
     tuning: RunConfig,
@@ -223,23 +238,49 @@ fn drive<I: Interface, const M: usize>(
 ) -> Result<(), CliError> {
     let program = parse(source).map_err(|e| CliError::Usage(format!("the program: {e}")))?;
     let task = check(&program, &spec.info()).map_err(|e| CliError::Usage(format!("the program: {e}")))?;
-    let mut interp = Interpreter::new(&task, spec, tuning, args.period_ms * 1_000_000)?;
-    let mut log = NullLogger;
+    let period_ns = args.period_ms * 1_000_000;
+    let excitation = args.excitation.excitation(&task, &excitation_limits(&task, &spec, &tuning, args), period_ns)?;
+    let mut interp = Interpreter::new(&task, spec, tuning, period_ns)?;
+    // The log comes last: everything that can be refused has been checked.
+    let sink = match &args.mcap {
+        Some(path) => Some(LogSink::spawn(LogWriter::create(path)?, LOG_QUEUE)?),
+        None => None,
+    };
+    let mut robot = ExcitedRobot::new(robot, excitation.as_ref());
     let mut ticks = 0u64;
-    let end: Result<&str, String> = loop {
-        let status = step(&mut interp, &mut robot, &mut log);
-        ticks += 1;
-        if let Some(f) = robot.fault {
-            break Err(f.to_string());
-        }
-        match status {
-            Err(e) => break Err(e.to_string()),
-            Ok(Status::Done) => break Ok("the program ended"),
-            Ok(Status::Running) if ticks >= args.max_cycles => break Ok("--max-cycles reached"),
-            Ok(Status::Running) => {}
+    let end: Result<&str, String> = {
+        let mut sink_logger = sink.as_ref().map(SinkLogger::new);
+        let mut null = NullLogger;
+        let log: &mut dyn Logger = match sink_logger.as_mut() {
+            Some(l) => l,
+            None => &mut null,
+        };
+        let mut log = ExcitedLogger::new(log, excitation.as_ref());
+        loop {
+            let status = step(&mut interp, &mut robot, &mut log);
+            ticks += 1;
+            if let Some(f) = robot.robot.fault {
+                break Err(f.to_string());
+            }
+            match status {
+                Err(e) => break Err(e.to_string()),
+                Ok(Status::Done) => break Ok("the program ended"),
+                Ok(Status::Running) if ticks >= args.max_cycles => break Ok("--max-cycles reached"),
+                Ok(Status::Running) => {}
+            }
         }
     };
+    let robot = &mut robot.robot;
     let zeros = robot.link.stop(25);
+    // Record a failure in the log, then finish it whatever happened.
+    if let (Err(e), Some(s)) = (&end, &sink) {
+        let ns = ticks.saturating_mul(period_ns);
+        let _ = s.try_log(ns, LogMessage::Event(Event::fault(format!("drive stopped: {e}"))));
+    }
+    let report = match sink {
+        Some(s) => Some(s.finish()?),
+        None => None,
+    };
     let link = &robot.link;
     let c = link.counters;
     let l = &link.latency;
@@ -287,6 +328,12 @@ fn drive<I: Interface, const M: usize>(
         l.cycles,
         link.config().deadline.as_millis()
     );
+    if let (Some(r), Some(path)) = (report, &args.mcap) {
+        println!("{}", log_summary(path, &r));
+    }
+    if let Some(ex) = &excitation {
+        println!("{}", ex.report(period_ns).trim_start());
+    }
     println!(
         "stopped: {}; {zeros} zero corrections sent",
         match &end {
@@ -295,6 +342,25 @@ fn drive<I: Interface, const M: usize>(
         }
     );
     end.map(|_| ()).map_err(|r| CliError::Usage(format!("the run stopped: {r}")))
+}
+
+/// What `--identify` must stay within on the robot: the guard's force and
+/// deviation limits, and per tick the smaller of the FTRACK's speed limit
+/// (MAXSP) and the link's step limit (--max-speed) times the period.
+fn excitation_limits<const M: usize>(
+    task: &Task,
+    spec: &CellSpec<M>,
+    tuning: &RunConfig,
+    args: &DriveArgs,
+) -> ExcitationLimits {
+    let t = args.period_ms as f64 * 1e-3;
+    let speed = task.tracks().next().map_or(f64::INFINITY, |(_, tr)| tr.limits.translational);
+    ExcitationLimits {
+        stiffness: tuning.normal_stiffness,
+        max_force: spec.max_force,
+        max_step: speed.min(args.max_speed * 1e-3) * t,
+        max_deviation: MAX_DEVIATION,
+    }
 }
 
 impl DriveArgs {

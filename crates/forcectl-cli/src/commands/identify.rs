@@ -14,7 +14,7 @@ use forcectl_log::{
 };
 use forcectl_sim::design::GainSearch;
 use forcectl_sim::identify::{ArxSearch, Identification, Method, ModelFile, ModelSource, contact_stiffness, identify};
-use forcectl_sim::scenario::excite::{Excitation, run_excitation};
+use forcectl_sim::scenario::excite::{Excitation, Prbs, run_excitation};
 
 use super::sig;
 use crate::error::CliError;
@@ -38,7 +38,7 @@ fn experiment(args: &IdentifyArgs, plant: SimulateArg) -> Excitation {
     if let Some(s) = args.duration {
         // One bit per period: the shortest PRBS order whose period covers it.
         let bits = (s * 1e9 / ex.period_ns() as f64).ceil().max(1.0) as u64;
-        ex.prbs_order = (5..=15).find(|n| (1u64 << n) > bits).unwrap_or(15);
+        ex.prbs_order = Prbs::covering(bits);
         ex.scenario.duration_ns = ex.start_ns + (s * 1e9).round() as u64;
     }
     ex

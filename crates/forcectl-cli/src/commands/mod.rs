@@ -3,6 +3,7 @@
 pub(crate) mod design;
 pub(crate) mod drive;
 pub(crate) mod emulate;
+pub(crate) mod excitation;
 pub(crate) mod identify;
 mod link_cell;
 pub(crate) mod reproduce;

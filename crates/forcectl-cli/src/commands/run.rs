@@ -25,6 +25,7 @@ use forcectl_model::{Arm, load_arm};
 use forcectl_sim::scenario::deburr::{DeburrCell, DeburrConfig, wrist_sensor};
 use forcectl_sim::scenario::seed2::Ur3;
 
+use super::excitation::{ExcitationLimits, ExcitedLogger, ExcitedRobot, MAX_DEVIATION};
 use crate::RunArgs;
 use crate::error::CliError;
 
@@ -120,8 +121,10 @@ fn execute<R: Robot<M>, const M: usize>(
     let robot_name = spec.robot.clone();
     let cell_name = spec.cell.clone();
     let signals = args.signal.iter().map(|&(n, t)| (n, (t * 1e9).round() as u64)).collect();
-    let mut robot = WithSignals::new(robot, signals);
     let period_ns = robot.period_ns();
+    let excitation =
+        args.excitation.excitation(task, &excitation_limits(task, &spec, &tuning, period_ns), period_ns)?;
+    let mut robot = ExcitedRobot::new(WithSignals::new(robot, signals), excitation.as_ref());
     let mut interp = Interpreter::new(task, spec, tuning, period_ns)?;
     let max_ticks = max_ticks(task, &tuning, period_ns);
     // The log comes last: everything that can be refused has been checked.
@@ -141,6 +144,7 @@ fn execute<R: Robot<M>, const M: usize>(
             Some(l) => l,
             None => &mut null,
         };
+        let log = &mut ExcitedLogger::new(log, excitation.as_ref());
         if args.realtime {
             let mut pacer = Pacer::new(SystemClock::default(), Duration::from_nanos(period_ns));
             run_loop(&mut interp, &mut robot, log, Some(&mut pacer), max_ticks)
@@ -160,6 +164,9 @@ fn execute<R: Robot<M>, const M: usize>(
     };
     let summary = summary(file, &robot_name, &cell_name, &interp, &result, elapsed, period_ns, args, report);
     print!("{summary}");
+    if let Some(ex) = &excitation {
+        println!("{}", ex.report(period_ns));
+    }
     match result {
         Ok(o) if o.finished => Ok(()),
         Ok(o) => Err(CliError::Usage(format!(
@@ -167,6 +174,24 @@ fn execute<R: Robot<M>, const M: usize>(
             o.time_s
         ))),
         Err(e) => Err(CliError::Run(e)),
+    }
+}
+
+/// What `--identify` must stay within on a simulated cell: the guard's
+/// force limit, its deviation limit, and the first FTRACK's speed limit
+/// (MAXSP) times the period for the step per tick.
+fn excitation_limits<const M: usize>(
+    task: &Task,
+    spec: &CellSpec<M>,
+    tuning: &RunConfig,
+    period_ns: u64,
+) -> ExcitationLimits {
+    let speed = task.tracks().next().map_or(f64::INFINITY, |(_, t)| t.limits.translational);
+    ExcitationLimits {
+        stiffness: tuning.normal_stiffness,
+        max_force: spec.max_force,
+        max_step: speed * period_ns as f64 * 1e-9,
+        max_deviation: MAX_DEVIATION,
     }
 }
 
@@ -282,22 +307,22 @@ fn summary<const M: usize>(
         Err(_) => {}
     }
     if let (Some(r), Some(path)) = (log, &args.mcap) {
-        let counts: Vec<String> = Channel::ALL.iter().map(|c| format!("{} {}", c.topic(), r.written.get(*c))).collect();
-        let _ = writeln!(
-            s,
-            "  log {}: {}; dropped {}",
-            path.display(),
-            counts.join(", "),
-            if r.dropped.total() == 0 {
-                "0".to_string()
-            } else {
-                Channel::ALL
-                    .iter()
-                    .map(|c| format!("{} {}", c.topic(), r.dropped.get(*c)))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            }
-        );
+        let _ = writeln!(s, "  {}", log_summary(path, &r));
     }
     s
+}
+
+/// `log PATH: messages per channel; dropped ...` of a finished log.
+pub(crate) fn log_summary(path: &Path, r: &SinkReport) -> String {
+    let counts: Vec<String> = Channel::ALL.iter().map(|c| format!("{} {}", c.topic(), r.written.get(*c))).collect();
+    format!(
+        "log {}: {}; dropped {}",
+        path.display(),
+        counts.join(", "),
+        if r.dropped.total() == 0 {
+            "0".to_string()
+        } else {
+            Channel::ALL.iter().map(|c| format!("{} {}", c.topic(), r.dropped.get(*c))).collect::<Vec<_>>().join(", ")
+        }
+    )
 }
