@@ -106,3 +106,36 @@ def test_model_error(tmp_path: pathlib.Path) -> None:
     assert isinstance(e.value, ValueError)
     assert e.value.kind == "param" and e.value.file == str(bad)
     assert "resistance" in str(e.value) and "-0.91" in str(e.value)
+
+
+def test_identify_error_names_what_to_record() -> None:
+    # 100 samples: below the default search's minimum of 148 (13 lags and
+    # 10 rows per parameter of the largest candidate, over the 70 % that estimate).
+    rng = np.random.default_rng(1)
+    u = np.sign(rng.standard_normal(100))
+    with pytest.raises(forcectl.IdentifyError) as e:
+        forcectl.identify((u, 30.0 + u), period=0.01)
+    err = e.value
+    assert isinstance(err, ValueError) and isinstance(err, forcectl.ForcectlError)
+    assert err.kind == "too_short"
+    assert "100 usable samples" in str(err) and "record at least" in str(err)
+    # A constant command explains nothing.
+    with pytest.raises(forcectl.IdentifyError) as e:
+        forcectl.identify((np.ones(1000), 30.0 + rng.standard_normal(1000)), period=0.01)
+    assert e.value.kind == "no_excitation" and "PRBS" in str(e.value)
+    with pytest.raises(forcectl.IdentifyError) as e:
+        forcectl.identify((np.sign(rng.standard_normal(1000)), np.zeros(1000)), period=0.01)
+    assert e.value.kind == "no_contact"
+
+
+def test_series_error_names_the_missing_channel(tmp_path: pathlib.Path) -> None:
+    path = tmp_path / "force_only.mcap"
+    with forcectl.LogWriter(path) as log:
+        for k in range(50):
+            log.write_force(k * 10_000_000, [30.0 + 0.1 * k])
+    with pytest.raises(forcectl.SeriesError) as e:
+        forcectl.identify(path)
+    err = e.value
+    assert isinstance(err, ValueError) and isinstance(err, forcectl.ForcectlError)
+    assert (err.kind, err.topic) == ("missing_channel", "/controller")
+    assert "record the force loop's law output u (/controller)" in str(err)

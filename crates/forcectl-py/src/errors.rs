@@ -7,6 +7,8 @@
 //! | [`forcectl_sim::design::DesignError`]  | `DesignError(ForcectlError, ArithmeticError)` (`Config` inside it: `ConfigError`) |
 //! | [`forcectl_log::LogError`]             | `LogError(ForcectlError, OSError)`              |
 //! | [`forcectl_model::ModelError`]         | `ModelError(ForcectlError, ValueError)`         |
+//! | [`forcectl_sim::identify::IdentifyError`] | `IdentifyError(ForcectlError, ValueError)` (`Design` inside it: `DesignError`) |
+//! | [`forcectl_log::series::SeriesError`]  | `SeriesError(ForcectlError, ValueError)`        |
 //! | a wrong argument type                  | `TypeError` (raised by the conversions)         |
 //! | a sweep stopped by Ctrl-C / a callback | the `KeyboardInterrupt` (or the callback's exception) itself |
 //!
@@ -19,8 +21,10 @@
 
 use forcectl::ConfigError;
 use forcectl_log::LogError;
+use forcectl_log::series::SeriesError;
 use forcectl_model::ModelError;
 use forcectl_sim::design::DesignError;
+use forcectl_sim::identify::IdentifyError;
 use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::{PyArithmeticError, PyException, PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -34,6 +38,8 @@ struct Classes {
     design: Py<PyType>,
     log: Py<PyType>,
     model: Py<PyType>,
+    identify: Py<PyType>,
+    series: Py<PyType>,
 }
 
 static CLASSES: PyOnceLock<Classes> = PyOnceLock::new();
@@ -116,12 +122,34 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
              kind : str\n    ``'io'``, ``'xml'``, ``'urdf'``, ``'toml'``, ``'param'``, ``'length'``, ``'invalid'``, ...",
             &["kind", "file"],
         )?;
+        let identify = make_class(
+            py,
+            "IdentifyError",
+            &[base.clone(), py.get_type::<PyValueError>()],
+            "The data cannot identify the force loop; the message says what to record instead.\n\n\
+             Attributes\n----------\n\
+             kind : str\n    ``'too_short'``, ``'no_excitation'``, ``'saturated'``, ``'no_contact'``, ``'bad_data'``\n    \
+             (non-finite values, mismatched lengths, a bad model file) or ``'setting'`` (a search setting).",
+            &["kind"],
+        )?;
+        let series = make_class(
+            py,
+            "SeriesError",
+            &[base.clone(), py.get_type::<PyValueError>()],
+            "A log lacks what identification needs; the message names the channel or field to record.\n\n\
+             Attributes\n----------\n\
+             kind : str\n    ``'missing_channel'``, ``'not_joined'``, ``'missing_axis'`` or ``'empty'``.\n\
+             topic : str or None\n    The missing channel's topic (``'/force'``, ``'/controller'``) of ``'missing_channel'``.",
+            &["kind", "topic"],
+        )?;
         Ok::<_, PyErr>(Classes {
             base: base.unbind(),
             config: config.unbind(),
             design: design.unbind(),
             log: log.unbind(),
             model: model.unbind(),
+            identify: identify.unbind(),
+            series: series.unbind(),
         })
     })
 }
@@ -135,6 +163,8 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DesignError", c.design.bind(py))?;
     m.add("LogError", c.log.bind(py))?;
     m.add("ModelError", c.model.bind(py))?;
+    m.add("IdentifyError", c.identify.bind(py))?;
+    m.add("SeriesError", c.series.bind(py))?;
     Ok(())
 }
 
@@ -295,6 +325,60 @@ pub(crate) fn model(py: Python<'_>, e: &ModelError) -> PyErr {
     match attrs {
         Ok(attrs) => raise(py, &c.model, e.to_string(), &attrs),
         Err(err) => err,
+    }
+}
+
+/// The Python exception of an [`IdentifyError`].
+pub(crate) fn identify(py: Python<'_>, e: &IdentifyError) -> PyErr {
+    let c = match classes(py) {
+        Ok(c) => c,
+        Err(e) => return e,
+    };
+    let kind = match e {
+        IdentifyError::Design(inner) => return design(py, inner),
+        IdentifyError::TooShort { .. } => "too_short",
+        IdentifyError::NoExcitation { .. } => "no_excitation",
+        IdentifyError::Saturated { .. } => "saturated",
+        IdentifyError::NoContact { .. } => "no_contact",
+        IdentifyError::BadData(_) => "bad_data",
+        IdentifyError::Setting(_) => "setting",
+    };
+    match kind.into_bound_py_any(py) {
+        Ok(k) => raise(py, &c.identify, e.to_string(), &[("kind", k)]),
+        Err(err) => err,
+    }
+}
+
+/// The Python exception of a [`SeriesError`].
+pub(crate) fn series(py: Python<'_>, e: &SeriesError) -> PyErr {
+    let c = match classes(py) {
+        Ok(c) => c,
+        Err(e) => return e,
+    };
+    let (kind, topic) = match e {
+        SeriesError::MissingChannel { topic, .. } => ("missing_channel", Some(*topic)),
+        SeriesError::NotJoined { .. } => ("not_joined", None),
+        SeriesError::MissingAxis { .. } => ("missing_axis", None),
+        SeriesError::Empty(_) => ("empty", None),
+    };
+    let attrs = (|| -> PyResult<Vec<(&str, Bound<'_, PyAny>)>> {
+        Ok(vec![("kind", kind.into_bound_py_any(py)?), ("topic", topic.into_bound_py_any(py)?)])
+    })();
+    match attrs {
+        Ok(attrs) => raise(py, &c.series, e.to_string(), &attrs),
+        Err(err) => err,
+    }
+}
+
+impl<T> IntoPy<T> for Result<T, IdentifyError> {
+    fn py_err(self, py: Python<'_>) -> PyResult<T> {
+        self.map_err(|e| identify(py, &e))
+    }
+}
+
+impl<T> IntoPy<T> for Result<T, SeriesError> {
+    fn py_err(self, py: Python<'_>) -> PyResult<T> {
+        self.map_err(|e| series(py, &e))
     }
 }
 

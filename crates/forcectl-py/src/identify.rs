@@ -1,7 +1,8 @@
 //! Identification of the force loop (`forcectl_sim::identify`) from arrays
 //! or from a log (`forcectl_log::LogReader::loop_series`), and the model
 //! file: conversions only. The identification's and the series' errors are
-//! raised as `ValueError` with the Rust message (what to record instead).
+//! raised as `IdentifyError` and `SeriesError` (both `ValueError`s) with the
+//! Rust message (what to record instead), through the table of `errors.rs`.
 
 use forcectl_log::LogReader;
 use forcectl_sim::identify::{
@@ -13,10 +14,6 @@ use pyo3::types::PyDict;
 
 use crate::errors::IntoPy;
 use crate::sim::ns;
-
-fn value_error(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
 
 fn method_of(name: &str) -> PyResult<Method> {
     match name {
@@ -99,14 +96,14 @@ pub(crate) fn identify_arrays<'py>(
     let s = search(max_order, max_delay, validation_fraction, offset, method, contact_force)?;
     match orders {
         Some(o) => {
-            let m = py.detach(|| fit_orders(&u, &y, period_ns, o, &s)).map_err(value_error)?;
+            let m = py.detach(|| fit_orders(&u, &y, period_ns, o, &s)).py_err(py)?;
             let d = model_dict(py, &m, method)?;
             d.set_item("range", (0, y.len()))?;
             d.set_item("validation_start", m.estimation_rows + o.1.max(o.0 + o.2 - 1))?;
             Ok(d)
         }
         None => {
-            let id = py.detach(|| identify(&u, &y, period_ns, &s)).map_err(value_error)?;
+            let id = py.detach(|| identify(&u, &y, period_ns, &s)).py_err(py)?;
             identification_dict(py, &id, method)
         }
     }
@@ -131,8 +128,8 @@ pub(crate) fn identify_log<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = search(max_order, max_delay, validation_fraction, offset, method, contact_force)?;
     let log = py.detach(|| LogReader::open(&path)).py_err(py)?;
-    let series = log.loop_series(axis).map_err(value_error)?;
-    let id = py.detach(|| identify(&series.command, &series.force, series.period_ns, &s)).map_err(value_error)?;
+    let series = log.loop_series(axis).py_err(py)?;
+    let id = py.detach(|| identify(&series.command, &series.force, series.period_ns, &s)).py_err(py)?;
     let d = identification_dict(py, &id, method)?;
     let (lo, hi) = id.range;
     let k_se = if series.position.is_empty() {
@@ -154,8 +151,8 @@ pub(crate) fn identify_log<'py>(
 pub(crate) fn read_model<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let text = std::fs::read_to_string(&path)
         .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("cannot read '{}': {e}", path.display())))?;
-    let f = ModelFile::from_toml(&text).map_err(value_error)?;
-    let m = f.model().map_err(value_error)?;
+    let f = ModelFile::from_toml(&text).py_err(py)?;
+    let m = f.model().py_err(py)?;
     let d = model_dict(py, &m, &f.model.method)?;
     d.set_item("k_se", f.k_se)?;
     d.set_item("log", f.source.log)?;

@@ -30,6 +30,7 @@ __all__ = [
     "ForceController",
     "ForceLoop",
     "ForcectlError",
+    "IdentifyError",
     "IncrementalPi",
     "JointPlant",
     "LogError",
@@ -39,6 +40,7 @@ __all__ = [
     "OuterLaw",
     "PhaseMachine",
     "STEP_COLUMNS",
+    "SeriesError",
     "SplitJoint",
     "StateVariableFilter",
     "StiffnessEstimator",
@@ -122,6 +124,21 @@ class ModelError(ForcectlError, ValueError):
 
     kind: Any
     file: Any
+
+class IdentifyError(ForcectlError, ValueError):
+    """The data cannot identify the force loop (``kind``: ``'too_short'``,
+    ``'no_excitation'``, ``'saturated'``, ``'no_contact'``, ``'bad_data'``,
+    ``'setting'``); the message says what to record instead."""
+
+    kind: Any
+
+class SeriesError(ForcectlError, ValueError):
+    """A log lacks what identification needs (``kind``: ``'missing_channel'``,
+    ``'not_joined'``, ``'missing_axis'``, ``'empty'``; ``topic``: the missing
+    channel); the message names the channel or field to record."""
+
+    kind: Any
+    topic: Any
 
 def load_joint_params(path: _PathLike) -> Dict[str, Any]:
     """Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, e.g. ``models/seed1_joint.toml``).

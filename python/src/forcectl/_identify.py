@@ -125,7 +125,8 @@ def identify(
     of one axis, joined on tick time, inside the excitation window) or a pair
     ``(u, y)`` of command and force sampled every ``period`` s. ``orders =
     (d, na, nb)`` (arrays only) fits that candidate without the search.
-    Bad data raise ``ValueError`` saying what to record instead.
+    Bad data raise :class:`IdentifyError`, a log without the needed channels
+    :class:`SeriesError` (both ``ValueError``), saying what to record instead.
     """
     kw = dict(max_order=max_order, max_delay=max_delay, validation_fraction=validation_fraction,
               offset=offset, method=method, contact_force=contact_force)
