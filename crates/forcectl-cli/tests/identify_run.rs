@@ -170,3 +170,28 @@ fn drive_identify_against_the_emulator_gives_the_cells_delay_and_critical_gain()
     assert_eq!(delay, true_delay, "{report}");
     assert!((k / true_k - 1.0).abs() < 0.05, "{k} vs {true_k}\n{report}");
 }
+
+/// An excitation beyond the guard's limits is refused before the run, with
+/// what to change, and leaves no log; `--identify` needs `--mcap`.
+#[test]
+fn an_excitation_beyond_the_limits_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let program = dir.path().join("hold.rrl");
+    std::fs::write(&program, hold_program(14.0)).unwrap();
+    let program = program.display().to_string();
+    let log = dir.path().join("run.mcap");
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/riko106");
+    let run = |extra: &[&str]| {
+        let o =
+            std::process::Command::new(BIN).args(["run", &program, "--robot", models]).args(extra).output().unwrap();
+        (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let mcap = log.display().to_string();
+    // 10 mm at the cell's nominal stiffness swings the force by far more
+    // than the 70 N held.
+    let (ok, err) = run(&["--mcap", &mcap, "--identify", "--identify-amplitude", "10"]);
+    assert!(!ok && err.contains("the tool would lift off") && err.contains("--identify-amplitude"), "{err}");
+    assert!(!log.exists());
+    let (ok, err) = run(&["--identify"]);
+    assert!(!ok && err.contains("--mcap"), "{err}");
+}
