@@ -9,9 +9,9 @@
 //! of tracking, then the loop is opened (the flange held at its last
 //! command) and a pulse along the normal is given at one tick; the force
 //! with the pulse minus the force without, per metre, is the sampled impulse
-//! response, whose first non-zero tap is the delay and whose loop with the
-//! incremental PI of eq. 9 (ξ = 0.997, the design's) has the true critical
-//! gain.
+//! response (averaged over the phases of the split timing), whose first
+//! non-zero tap is the delay and whose loop with the incremental PI of
+//! eq. 9 (ξ = 0.997, the design's) has the true critical gain.
 
 use forcectl_cli::program::cells::{DEBURR_APPROACH_SPEED, deburr_run_config, deburr_spec};
 use forcectl_cli::program::exec::step;
@@ -55,8 +55,14 @@ impl Logger for ForceOf {
 }
 
 /// The sampled impulse response of the deburring cell at `period_ns` (see
-/// the module docs), `taps` ticks from the pulse.
+/// the module docs), `taps` ticks from the pulse. The axis CPU's 1.6 ms
+/// does not divide the main period, so the cell is periodic in time (every
+/// 8 main ticks at 10 ms, every 4 at 12 ms): the response is averaged over
+/// pulses at 8 successive phases, `taps + 1` ticks apart (one run holds them
+/// all; the response has died out before the next).
 fn impulse_response(period_ns: u64, taps: usize) -> Vec<f64> {
+    const PHASES: usize = 8;
+    let spacing = taps + 1;
     let source = hold_program(60.0);
     let run = |pulse: f64| -> Vec<f64> {
         let arm = riko_arm().unwrap();
@@ -81,31 +87,41 @@ fn impulse_response(period_ns: u64, taps: usize) -> Vec<f64> {
         let held = interp.flange_command();
         let normal = interp.tool_command().rotation * Vector3::ith(axis, 1.0);
         let mut force = Vec::new();
-        for k in 0..taps + 1 {
+        for k in 0..PHASES * spacing + 1 {
             let s = cell.snapshot();
             interp.tick(&s, &cell, &mut log).unwrap();
             force.push(log.last);
-            let shift = if k == 0 { pulse } else { 0.0 };
+            let shift = if k % spacing == 0 && k < PHASES * spacing { pulse } else { 0.0 };
             cell.command(&(Translation3::from(normal * shift) * held)).unwrap();
         }
         force
     };
     let pulse = 5e-4;
     let (base, hit) = (run(0.0), run(pulse));
-    // The pulse is commanded at tick 0; tap j is the force j ticks later.
-    (1..=taps).map(|j| (hit[j] - base[j]) / pulse).collect()
+    // Pulse p is commanded at tick p·spacing; tap j is the force j ticks later.
+    (1..=taps)
+        .map(|j| {
+            let sum: f64 = (0..PHASES).map(|p| hit[p * spacing + j] - base[p * spacing + j]).sum();
+            sum / (PHASES as f64 * pulse)
+        })
+        .collect()
 }
 
 /// Delay (samples) and critical gain (m/N) of the true cell at `period_ns`.
 fn truth(period_ns: u64) -> (usize, f64) {
-    let h = impulse_response(period_ns, 200);
+    let h = impulse_response(period_ns, 40);
     let max = h.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let delay = 1 + h.iter().position(|v| v.abs() > 1e-3 * max).unwrap();
     // h[j] is tap j + 1: prepend the zero tap of lag 0.
     let num: Vec<f64> = std::iter::once(0.0).chain(h.iter().copied()).collect();
     let g = DiscreteTf { num, den: vec![1.0], period_ns };
     let k = ForceLoop::new(g, 1.0, XI).unwrap().critical_gain(&GainSearch::default()).unwrap();
-    eprintln!("truth at {} ms: taps {:?}, delay {delay}, critical gain {k:.5e}", period_ns as f64 * 1e-6, &h[..10]);
+    let ms = period_ns as f64 * 1e-6;
+    eprintln!(
+        "truth at {ms} ms: taps {:?}, sum {:.1}, delay {delay}, critical gain {k:.5e}",
+        &h[..10],
+        h.iter().sum::<f64>()
+    );
     (delay, k)
 }
 
@@ -122,11 +138,10 @@ fn identified(log: &str) -> (usize, f64, String) {
 
 /// `forcectl run --identify` on the deburring cell at 10 ms: a 70 N hold,
 /// 10 s of PRBS (±1.40 mm, ±14 N at the cell's nominal stiffness) after 1 s
-/// of tracking. The identified delay is the true 2 samples; the critical
-/// gain 1.771e-4 m/N against the true cell's 1.883e-4 (5.9 % low; the same
-/// with ±0.3 or ±0.7 mm, with 30 s, or orders up to 8: a bias of the loop's
-/// data, not of their length) — within 8 %, not the 5 % the same
-/// experiment meets at 12 ms (the drive test below).
+/// of tracking. The identified delay is the true 2 samples and the critical
+/// gain within 5 % of the true cell's (1.771e-4 against 1.777e-4 m/N; a
+/// pulse at a single phase of the split timing gives 1.883e-4, the
+/// phase-averaged response is the one a PRBS sees).
 #[test]
 fn run_identify_then_identify_gives_the_cells_delay_and_critical_gain() {
     let dir = tempfile::tempdir().unwrap();
@@ -145,14 +160,14 @@ fn run_identify_then_identify_gives_the_cells_delay_and_critical_gain() {
     eprintln!("{text}\n{report}");
     let (true_delay, true_k) = truth(10_000_000);
     assert_eq!(delay, true_delay, "{report}");
-    assert!((k / true_k - 1.0).abs() < 0.08, "{k} vs {true_k}\n{report}");
+    assert!((k / true_k - 1.0).abs() < 0.05, "{k} vs {true_k}\n{report}");
 }
 
 /// `forcectl drive --identify --mcap` over ABB EGM at 12 ms against
 /// `forcectl emulate` (the deburring cell), bounded to 2400 cycles and the
 /// pair's time limits: the identified delay is the true 2 samples and the
 /// critical gain within 5 % of the emulated cell's (1.639e-4 against
-/// 1.673e-4 m/N, 2.1 % low).
+/// 1.648e-4 m/N).
 #[test]
 fn drive_identify_against_the_emulator_gives_the_cells_delay_and_critical_gain() {
     let dir = tempfile::tempdir().unwrap();
