@@ -165,6 +165,8 @@ Lost, duplicated, reordered, late and malformed packets, a silent robot, a stale
 sensor and a correction beyond the limits each have a documented action (README, forcectl_link
 docs); Ctrl-C and every fault end the run with zero corrections sent and the reason printed.
 --dry-run answers with zero corrections while the controller runs: check signs and frames first.
+--mcap logs the loop as forcectl run does; --identify adds run's identification experiment
+(a bounded PRBS on the FTRACK's normal, also within --max-speed) for forcectl identify.
 
 Examples:
   forcectl drive --robot rsi --listen 127.0.0.1:49501 --robot-addr 127.0.0.1:49500 \\
@@ -218,7 +220,9 @@ Examples:
   forcectl identify run.mcap --simulate joint --amplitude 0.005
       the joint under the split timing, a smaller excitation
   forcectl identify deburr.mcap --axis 2 --max-delay 20
-      a log of forcectl run, its third force axis";
+      a log of forcectl run, its third force axis
+  forcectl identify run.mcap
+      a log of forcectl run --identify or forcectl drive --identify --mcap";
 
 const RUN_LONG_ABOUT: &str = "\
 Runs a task program written in the RRL subset of Nemec & Zlajpah 1994 (Fig. 8) on a simulated robot: the
@@ -272,7 +276,13 @@ geometry_msgs/WrenchStamped in tool0, /joint_states as sensor_msgs/JointState, /
 geometry_msgs/PoseStamped in base_link, ...), for rosbag2, rosbags and ROS 2 viewers. json stays
 the default: one message per sample, units in its schema, readable by any JSON tool. The loop
 never waits for it (a full queue drops and counts messages). A run that fails after the log was
-created still finishes the log, with a fault event, and exits with status 1.";
+created still finishes the log, with a fault event, and exits with status 1.
+
+--identify runs the identification experiment on the task: once the first FTRACK has tracked for
+--identify-settle s, a maximum-length PRBS of +-amplitude (--identify-amplitude, mm) is added to
+its normal command for --identify-for s, checked first against the guard (no lift-off, the force
+limit, the deviation limit, the step MAXSP allows per tick); the log's /controller u holds the
+applied command and 'excitation' events mark the window, for forcectl identify.";
 
 const RUN_AFTER_LONG_HELP: &str = "\
 Examples:
@@ -283,7 +293,9 @@ Examples:
   forcectl run models/programs/polishing.rrl --robot models/ur3 --mcap polish.mcap
       Pérez-Ubeda et al.'s polishing task on the UR3: 5 N, then 10 N, logged
   forcectl run my.rrl --signal 0=12.5
-      input 0 goes high 12.5 s into the run (for UNTIL SIG 0)";
+      input 0 goes high 12.5 s into the run (for UNTIL SIG 0)
+  forcectl run hold.rrl --mcap run.mcap --identify && forcectl identify run.mcap
+      10 s of PRBS on a hold's normal command, then its plant and gains from the log";
 
 /// Arguments of `forcectl run`.
 #[derive(Debug, clap::Args)]
