@@ -1,7 +1,7 @@
 """Sweeps on a real ``dask.distributed.LocalCluster`` of 2 worker processes
 (loopback only, started and closed here): the result is bit for bit the
-local sweep's, whatever the chunking; the plant pickles; ``to_xarray``
-labels the grid."""
+local sweep's, whatever the chunking, eager or lazy; plants and laws are
+sent to the workers; ``to_xarray`` labels the grid."""
 
 from __future__ import annotations
 
@@ -10,9 +10,10 @@ import pickle
 import signal
 from typing import Iterator
 
+import dask.array as da
 import numpy as np
 import pytest
-from distributed import Client, LocalCluster
+from distributed import Client, Future, LocalCluster, futures_of, wait
 
 import forcectl
 
@@ -101,8 +102,10 @@ def test_paired_runs_and_metrics_only(client: Client) -> None:
         assert local.metrics[m].tobytes() == remote.metrics[m].tobytes(), m
     with pytest.raises(ValueError, match="`out` cannot be given with `client`"):
         forcectl.sweep(gain=GAINS, client=client, out=np.zeros((5, 300)))
-    with pytest.raises(TypeError, match="SplitJoint"):
-        forcectl.sweep(forcectl.SplitJoint(), gain=GAINS, client=client)
+    with pytest.raises(ValueError, match="`lazy` needs a `client`"):
+        forcectl.sweep(gain=GAINS, lazy=True)
+    with pytest.raises(ValueError, match="cannot be given with `lazy`"):
+        forcectl.sweep(gain=GAINS, client=client, lazy=True, callback=lambda d, n: None)
     with pytest.raises(forcectl.ConfigError, match="chunk_runs"):
         forcectl.sweep(gain=GAINS, client=client, chunk_runs=0)
 
@@ -177,3 +180,79 @@ def test_traces_larger_than_a_workers_memory_go_to_zarr_chunk_by_chunk(
         forcectl.sweep(gain=gains[:2], traces=f"zarr://{store}")
     with pytest.raises(ValueError, match="zarr://PATH"):
         forcectl.sweep(gain=gains[:2], traces="s3://bucket", client=object())
+
+
+def test_a_split_joint_sweep_on_the_cluster_is_the_local_one_bit_for_bit(client: Client) -> None:
+    joint = forcectl.SplitJoint(params={"k_p": 30.0}, exchange_delay=2)
+    kw = dict(gain=np.array([0.03, 0.06]), stiffness=np.array([300.0, 400.0]), duration=0.5)
+    local = forcectl.sweep(joint, **kw)  # type: ignore[arg-type]
+    remote = forcectl.sweep(joint, client=client, chunk_runs=1, **kw)  # type: ignore[arg-type]
+    assert_identical(local, remote)
+    # The override reached the workers: the default joint's runs differ.
+    default = forcectl.sweep(forcectl.SplitJoint(), **kw)  # type: ignore[arg-type]
+    assert default.force is not None and remote.force is not None
+    assert default.force.tobytes() != remote.force.tobytes()
+
+
+# Dask may hand arrays over as unaligned views into its message buffers,
+# which the laws refuse: the helpers copy them (as `_dask.run_chunk` does).
+def _run_pi(law: forcectl.IncrementalPi, errors: "np.ndarray") -> "np.ndarray":
+    return law.run(np.array(errors, copy=True))
+
+
+def _run_outer(law: forcectl.OuterLaw, force: "np.ndarray") -> "np.ndarray":
+    return law.run(8.0, np.array(force, copy=True))
+
+
+def test_laws_sent_to_the_workers_step_as_here(client: Client) -> None:
+    rng = np.random.default_rng(11)
+    errors = rng.normal(0.0, 20.0, size=(300, 2))
+    pi = forcectl.IncrementalPi([0.06, 0.002], [0.997, 0.5], max=[0.5, 0.01], max_rate=[10.0, 0.2])
+    pi.run(errors[:50])  # mid-run: its state goes along
+    outer = forcectl.OuterLaw(kp=0.001, ki=0.0001, kd=1e-5, max=0.05, integral_max=0.01)
+    force = 5.0 + rng.normal(0.0, 2.0, size=(300, 1))
+    got_pi = client.submit(_run_pi, pi, errors[50:], pure=False).result()
+    got_outer = client.submit(_run_outer, outer, force, pure=False).result()
+    # Run here after the copies left: the workers' results are these, bit for bit.
+    assert got_pi.tobytes() == pi.run(errors[50:]).tobytes()
+    assert got_outer.tobytes() == outer.run(8.0, force).tobytes()
+
+
+def test_a_lazy_sweep_stays_on_the_cluster_until_computed(client: Client, monkeypatch: pytest.MonkeyPatch) -> None:
+    kw = dict(gain=GAINS, stiffness=STIFFNESS, duration=1.0)
+    local = forcectl.sweep(**kw)  # type: ignore[arg-type]
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a result came back before compute")
+
+    monkeypatch.setattr(Client, "gather", refuse)
+    monkeypatch.setattr(Future, "result", refuse)
+    lazy = forcectl.sweep(client=client, chunk_runs=4, lazy=True, **kw)  # type: ignore[arg-type]
+    assert lazy.lazy
+    assert isinstance(lazy.force, da.Array) and lazy.force.shape == (5, 3, len(local.time))
+    assert lazy.metrics is not None and all(isinstance(v, da.Array) for v in lazy.metrics.values())
+    ds = lazy.to_xarray()
+    assert ds["force"].chunks is not None and ds["peak"].chunks is not None
+    assert ds["force"].dims == ("gain", "stiffness", "time")
+    # The chunks run on the workers and their results are held there.
+    held = futures_of(lazy.force)
+    assert len(held) == 4  # 15 runs in chunks of 4
+    wait(held)
+    assert all(client.who_has(held)[f.key] for f in held)
+    monkeypatch.undo()
+
+    got = lazy.compute()
+    assert not got.lazy
+    assert_identical(local, got)
+    eager = local.to_xarray()
+    computed = ds.compute()
+    for name in eager.data_vars:
+        assert computed[name].values.tobytes() == eager[name].values.tobytes(), name
+    # Metrics only: every metric lazy, no force.
+    only = forcectl.sweep(client=client, chunk_runs=2, lazy=True, traces=False, **kw)  # type: ignore[arg-type]
+    assert only.force is None and only.lazy
+    assert local.metrics is not None
+    done = only.compute().metrics
+    assert done is not None
+    for m in local.metrics.fields:
+        assert done[m].tobytes() == local.metrics[m].tobytes(), m

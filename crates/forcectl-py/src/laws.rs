@@ -5,12 +5,15 @@ use forcectl::law::{IncrementalPi, IncrementalPiConfig, OuterGains, OuterInput, 
 use forcectl::{OutputLimits, Saturation};
 use nalgebra::SVector;
 use numpy::PyArray1;
+use pyo3::IntoPyObjectExt;
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::axes::{by_axes, new_axes, on_axes};
 use crate::conv::{self, Floats};
 use crate::errors::IntoPy;
+use crate::pickle;
 
 by_axes!(PiAxes, IncrementalPi);
 by_axes!(OuterAxes, OuterLaw);
@@ -137,6 +140,31 @@ impl PyIncrementalPi {
             pi.gain().as_slice(), pi.xi().as_slice(), pi.limits().period
         ))
     }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor
+    /// called with the law's gain, zero and limits, and its state
+    /// `(q_d(k-1), e(k-1))`, which `__setstate__` restores with `reset`:
+    /// the copy's next steps are the original's, bit for bit. The
+    /// saturation flags of the last step start clear.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let kwargs = PyDict::new(py);
+        let state = on_axes!(PiAxes, &slf.borrow().inner, pi => {
+            let l = pi.limits();
+            kwargs.set_item("gain", pi.gain().as_slice())?;
+            kwargs.set_item("xi", pi.xi().as_slice())?;
+            kwargs.set_item("max", l.max.as_slice())?;
+            kwargs.set_item("max_rate", l.max_rate.as_slice())?;
+            kwargs.set_item("period", l.period)?;
+            (pi.output().as_slice().to_vec(), pi.last_error().as_slice().to_vec())
+        });
+        pickle::by_keywords(slf.as_any(), &kwargs, state.into_bound_py_any(py)?)
+    }
+
+    /// Restores the state pickled by `__reduce__`.
+    fn __setstate__(&mut self, py: Python<'_>, state: (Floats, Floats)) -> PyResult<()> {
+        self.reset(py, state.0, state.1)
+    }
 }
 
 const OUTER: &str = "OuterLaw";
@@ -146,6 +174,9 @@ const OUTER: &str = "OuterLaw";
 #[derive(Clone)]
 pub(crate) struct PyOuterLaw {
     pub(crate) inner: OuterAxes,
+    /// Whether the law is at rest (made or `reset`, not stepped since): only
+    /// then does it pickle, as its stored signals cannot be set again.
+    at_rest: bool,
 }
 
 /// Gains and limits of an outer law as given from Python.
@@ -223,7 +254,7 @@ impl PyOuterLaw {
             args.push(("integral_max", &im.0));
         }
         let n = conv::axis_count(py, OUTER, &args)?;
-        Ok(Self { inner: new_axes!(OuterAxes, n, outer_new(py, &a)) })
+        Ok(Self { inner: new_axes!(OuterAxes, n, outer_new(py, &a)), at_rest: true })
     }
 
     #[pyo3(signature = (force_ref, force, velocity = Floats::one(0.0)))]
@@ -236,6 +267,7 @@ impl PyOuterLaw {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         on_axes!(OuterAxes, &mut self.inner, law => {
             let x = input(py, &force_ref, &force, &velocity)?;
+            self.at_rest = false;
             Ok(conv::array1(py, &law.step(&x)))
         })
     }
@@ -255,6 +287,7 @@ impl PyOuterLaw {
                 Some(v) => conv::const_or_series(v, f.len(), OUTER, "velocity", "force")?,
                 None => vec![SVector::zeros(); f.len()],
             };
+            self.at_rest &= f.is_empty();
             let out: Vec<_> = (0..f.len())
                 .map(|k| law.step(&OuterInput { force_ref: fr[k], force: f[k], velocity: v[k] }))
                 .collect();
@@ -295,12 +328,14 @@ impl PyOuterLaw {
         on_axes!(OuterAxes, &mut self.inner, law => {
             let c = conv::vector_of(py, &command, OUTER, "command")?;
             let x = input(py, &force_ref, &force, &velocity)?;
+            self.at_rest = false;
             Ok(conv::array1(py, &law.engage(&c, &x)))
         })
     }
 
     fn reset(&mut self) {
-        on_axes!(OuterAxes, &mut self.inner, law => law.reset())
+        on_axes!(OuterAxes, &mut self.inner, law => law.reset());
+        self.at_rest = true;
     }
 
     #[getter]
@@ -353,5 +388,36 @@ impl PyOuterLaw {
                 g.kp.as_slice(), g.kd.as_slice(), g.ki.as_slice(), g.kv.as_slice(), g.kff.as_slice(), law.limits().period
             )
         })
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor
+    /// called with the law's configuration in force (`OuterLaw::config`:
+    /// gains, limits, integral bound, transfer time constant). Only a law
+    /// at rest pickles (made or `reset`, not stepped or engaged since): the
+    /// copy then steps as the original, bit for bit. A stepped law's stored
+    /// signals have no setter, so it refuses rather than come back at rest.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        if !this.at_rest {
+            return Err(PyTypeError::new_err(
+                "OuterLaw: a law that has stepped does not pickle (its stored signals cannot be restored); \
+                 pickle it before stepping or after reset()",
+            ));
+        }
+        let kwargs = PyDict::new(py);
+        on_axes!(OuterAxes, &this.inner, law => {
+            let c = law.config();
+            let g = &c.gains;
+            for (name, v) in [("kp", &g.kp), ("kd", &g.kd), ("ki", &g.ki), ("kv", &g.kv), ("kff", &g.kff)] {
+                kwargs.set_item(name, v.as_slice())?;
+            }
+            kwargs.set_item("max", c.limits.max.as_slice())?;
+            kwargs.set_item("max_rate", c.limits.max_rate.as_slice())?;
+            kwargs.set_item("period", c.limits.period)?;
+            kwargs.set_item("integral_max", c.integral_max.as_slice())?;
+            kwargs.set_item("transfer_time_constant", c.transfer_time_constant)?;
+        });
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }

@@ -22,6 +22,7 @@ mod log;
 mod metrics;
 mod model;
 mod phase;
+mod pickle;
 mod seed2;
 mod sim;
 mod stiffness;

@@ -9,11 +9,12 @@ use numpy::{Complex64, PyArray1, PyArray2};
 use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyComplex, PyDict};
+use pyo3::types::{PyComplex, PyDict, PyTuple};
 
 use crate::conv;
 use crate::errors::{self, IntoPy};
 use crate::metrics;
+use crate::pickle;
 
 /// Seconds to integer nanoseconds (rounded), refusing what does not fit.
 pub(crate) fn ns(py: Python<'_>, block: &str, field: &str, seconds: f64) -> PyResult<u64> {
@@ -308,6 +309,24 @@ impl PySplitJoint {
             t.exchange_delay,
             self.inner.plant_step_ns as f64 * 1e-9
         )
+    }
+
+    /// Pickles (for sweeps on a Dask cluster) as the constructor called with
+    /// the joint parameters and timing of the Rust scenario plant; the
+    /// times go back to the same integer nanoseconds, so the copy's runs
+    /// are the original's, bit for bit.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let j = slf.borrow().inner;
+        let t = &j.link.timing;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("params", params_dict(py, &j.params)?)?;
+        kwargs.set_item("plant_step", j.plant_step_ns as f64 * 1e-9)?;
+        kwargs.set_item("main_period", t.main_period_ns as f64 * 1e-9)?;
+        kwargs.set_item("axis_period", t.axis_period_ns as f64 * 1e-9)?;
+        kwargs.set_item("exchange_delay", t.exchange_delay)?;
+        kwargs.set_item("antialias_pole", j.antialias_pole)?;
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }
 

@@ -57,6 +57,29 @@ def _chunks(runs: int, chunk_runs: int) -> List[Tuple[int, int]]:
     return [(a, min(a + chunk_runs, runs)) for a in range(0, runs, chunk_runs)]
 
 
+def _submit(
+    client: Any,
+    plant: Any,
+    flat: Dict[str, npt.NDArray[np.float64]],
+    runs: int,
+    chunk_runs: int,
+    threads: int,
+    options: Dict[str, Any],
+    zarr_path: Optional[str],
+) -> Tuple[List[Tuple[int, int]], List[Any]]:
+    """The chunks' spans of runs and their futures (each run again elsewhere,
+    up to 3 times, if its worker dies)."""
+    if chunk_runs < 1:
+        raise _forcectl.ConfigError(f"sweep: `chunk_runs` = {chunk_runs} must be at least 1")
+    spans = _chunks(runs, chunk_runs)
+    futures = []
+    for a, b in spans:
+        part = {k: (v[a:b] if v.size == runs and runs > 1 else v) for k, v in flat.items()}
+        rows = None if zarr_path is None else (zarr_path, a, b)
+        futures.append(client.submit(run_chunk, plant, part, threads, options, rows, pure=False, retries=3))
+    return spans, futures
+
+
 def sweep_on(
     client: Any,
     plant: Any,
@@ -76,14 +99,7 @@ def sweep_on(
     ``chunk_runs``) the traces are written there and not returned."""
     from distributed import as_completed
 
-    if chunk_runs < 1:
-        raise _forcectl.ConfigError(f"sweep: `chunk_runs` = {chunk_runs} must be at least 1")
-    spans = _chunks(runs, chunk_runs)
-    futures = []
-    for a, b in spans:
-        part = {k: (v[a:b] if v.size == runs and runs > 1 else v) for k, v in flat.items()}
-        rows = None if zarr_path is None else (zarr_path, a, b)
-        futures.append(client.submit(run_chunk, plant, part, threads, options, rows, pure=False, retries=3))
+    spans, futures = _submit(client, plant, flat, runs, chunk_runs, threads, options, zarr_path)
     index = {f.key: i for i, f in enumerate(futures)}
     results: List[Optional[Dict[str, Any]]] = [None] * len(futures)
     done = 0
@@ -103,4 +119,43 @@ def sweep_on(
         if key in raw:
             continue
         raw[key] = np.concatenate([p[key] for p in parts])
+    return raw
+
+
+def sweep_lazy(
+    client: Any,
+    plant: Any,
+    flat: Dict[str, npt.NDArray[np.float64]],
+    runs: int,
+    *,
+    chunk_runs: int,
+    threads: int,
+    options: Dict[str, Any],
+    probe: Dict[str, Any],
+    zarr_path: Optional[str] = None,
+) -> Dict[str, Any]:
+    """As :func:`sweep_on`, but returns at once with the chunks running on
+    the cluster and their results left there: every array of the raw result
+    is a ``dask.array`` over the chunks' futures, one block per chunk,
+    gathered only when computed. ``probe`` is the raw result of one run
+    (without traces), which gives the length of a run, the period and the
+    arrays' dtypes without waiting for the cluster."""
+    import operator
+
+    import dask.array as da
+
+    spans, futures = _submit(client, plant, flat, runs, chunk_runs, threads, options, zarr_path)
+    samples = int(probe["samples"])
+    raw: Dict[str, Any] = {"runs": runs, "samples": samples, "period": probe["period"]}
+    arrays: Dict[str, Tuple[Tuple[int, ...], np.dtype[Any]]] = {
+        k: ((), np.asarray(v).dtype) for k, v in probe.items() if k not in raw
+    }
+    if options["traces"] and zarr_path is None:
+        arrays["force"] = ((samples,), np.dtype(np.float32 if options["single"] else np.float64))
+    for key, (tail, dtype) in arrays.items():
+        blocks = [
+            da.from_delayed(client.submit(operator.getitem, f, key, retries=3), shape=(b - a,) + tail, dtype=dtype)
+            for f, (a, b) in zip(futures, spans)
+        ]
+        raw[key] = da.concatenate(blocks)
     return raw

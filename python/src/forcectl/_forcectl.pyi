@@ -197,6 +197,13 @@ class IncrementalPi:
     @property
     def saturation(self) -> List[str]:
         """Per axis: ``'none'``, ``'high'`` or ``'low'`` (which limit held the last output)."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Tuple[List[float], List[float]]]:
+        """Pickles as the constructor with the law's gain, zero and limits, and
+        its state ``(q_d(k-1), e(k-1))``: the copy steps as the original, bit
+        for bit (the saturation flags of the last step start clear)."""
+        ...
+    def __setstate__(self, state: Tuple[_ArrayLike, _ArrayLike]) -> None:
+        """Restores ``(q_d(k-1), e(k-1))`` with :meth:`reset`."""
 
 @final
 class OuterLaw:
@@ -268,6 +275,17 @@ class OuterLaw:
     def saturation(self) -> List[str]: ...
     @property
     def gains(self) -> Dict[str, _FloatArray]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the configuration in force. Only a
+        law at rest pickles (made or :meth:`reset`, not stepped or engaged
+        since); the copy then steps as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The law has stepped: its stored signals cannot be restored.
+        """
+        ...
 
 @final
 class LowPass:
@@ -813,6 +831,10 @@ class SplitJoint:
     def params(self) -> Dict[str, float]: ...
     @property
     def main_period(self) -> float: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the joint parameters and timing
+        (for sweeps on a Dask cluster); the copy's runs are the original's, bit for bit."""
+        ...
 
 @final
 class ForceLoop:

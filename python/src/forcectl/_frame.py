@@ -43,7 +43,10 @@ class Frame(Mapping[str, npt.NDArray[Any]]):
     __slots__ = ("_arrays",)
 
     def __init__(self, arrays: Mapping[str, Any]) -> None:
-        object.__setattr__(self, "_arrays", {k: np.asarray(v) for k, v in arrays.items()})
+        # A dask array (a lazy sweep's metrics) stays lazy.
+        object.__setattr__(
+            self, "_arrays", {k: v if hasattr(v, "__dask_graph__") else np.asarray(v) for k, v in arrays.items()}
+        )
 
     def __getattr__(self, name: str) -> npt.NDArray[Any]:
         try:

@@ -87,12 +87,13 @@ class SweepResult:
         The force the law sees, N, shaped ``shape + (samples,)``, ``float64``
         or (with ``dtype=numpy.float32``) ``float32``; ``None`` if the sweep
         ran with ``traces=False``; a lazy ``dask.array`` over the store with
-        ``traces="zarr://PATH"``.
+        ``traces="zarr://PATH"``, or over the cluster's chunks with ``lazy=True``.
     metrics : Frame or None
         One array of shape ``shape`` per metric: ``rise_time`` (s),
         ``overshoot_pct`` (%), ``settling_time`` (s), ``steady_state_error``
         (N), ``peak`` (N), ``max_force`` (N), ``contact_losses`` (count); NaN
-        where not reached. ``None`` with ``metrics=False``.
+        where not reached. ``None`` with ``metrics=False``. ``dask.array``
+        arrays with ``lazy=True``.
     """
 
     def __init__(
@@ -119,6 +120,29 @@ class SweepResult:
     def runs(self) -> int:
         """Number of runs."""
         return int(np.prod(self.shape))
+
+    @property
+    def lazy(self) -> bool:
+        """Whether ``force`` or the metrics are ``dask.array`` arrays, not yet computed."""
+        arrays = [self.force] + ([] if self.metrics is None else list(self.metrics.values()))
+        return any(hasattr(a, "__dask_graph__") for a in arrays)
+
+    def compute(self) -> "SweepResult":
+        """The result with every lazy array computed (in one pass over the
+        cluster) into a NumPy array; an eager result is returned as it is.
+        A ``traces="zarr://PATH"`` sweep's ``force`` is read into memory too."""
+        if not self.lazy:
+            return self
+        import dask
+
+        names = ([] if self.force is None else ["force"]) + ([] if self.metrics is None else list(self.metrics))
+        arrays = ([] if self.force is None else [self.force]) + ([] if self.metrics is None else list(self.metrics.values()))
+        values = dict(zip(names, dask.compute(*arrays)))
+        out = object.__new__(SweepResult)
+        out.__dict__.update(self.__dict__)
+        out.force = values.get("force")
+        out.metrics = None if self.metrics is None else Frame({m: values[m] for m in self.metrics})
+        return out
 
     def to_pandas(self) -> Any:
         """One row per run: the parameters and the metrics (needs pandas)."""
@@ -207,6 +231,7 @@ def sweep(
     dtype: npt.DTypeLike = None,
     client: Any = None,
     chunk_runs: Optional[int] = None,
+    lazy: bool = False,
 ) -> SweepResult:
     """Runs the force step of :func:`forcectl.step_response` over many parameter values.
 
@@ -269,10 +294,18 @@ def sweep(
         0), and the result is the one the local sweep gives, bit for bit.
         A chunk whose worker dies is run again; Ctrl-C cancels the chunks;
         the dashboard shows the progress (``callback`` is called as chunks
-        finish). ``out`` cannot be given with it, nor (for now) a
-        ``SplitJoint`` plant, which does not pickle.
+        finish). The plant is pickled to the workers (``TfPlant`` and
+        ``SplitJoint`` both pickle). ``out`` cannot be given with it.
     chunk_runs : int, optional
         Runs per chunk on a cluster (default 4096).
+    lazy : bool
+        With a ``client``: return at once and leave the results on the
+        cluster. ``force`` and every metric are then ``dask.array`` arrays
+        over the running chunks (one block per chunk), nothing comes back
+        until they are computed (``SweepResult.compute()``,
+        ``to_xarray().compute()``, or any dask operation on them), and
+        ``to_xarray()`` is a lazy Dataset. Follow the progress on the
+        dashboard (``progress`` and ``callback`` cannot be given with it).
 
     Returns
     -------
@@ -349,8 +382,8 @@ def sweep(
     if client is not None:
         if out is not None:
             raise ValueError("sweep: `out` cannot be given with `client` (the traces come back from the workers)")
-        if isinstance(plant, SplitJoint):
-            raise TypeError("sweep: a SplitJoint plant cannot be sent to Dask workers yet; sweep it without `client`")
+        if lazy and (progress or callback is not None):
+            raise ValueError("sweep: `progress` and `callback` cannot be given with `lazy` (it returns at once)")
         from . import _dask
 
         chunk = _dask.DEFAULT_CHUNK_RUNS if chunk_runs is None else chunk_runs
@@ -359,23 +392,32 @@ def sweep(
             if not traces.startswith("zarr://") or len(traces) == len("zarr://"):
                 raise ValueError(f"sweep: `traces` = {traces!r} must be True, False or 'zarr://PATH'")
             zarr_path = traces[len("zarr://") :]
-            # The length of a run, from one run here; the store is made before the chunks start.
+        probe: Dict[str, Any] = {}
+        if zarr_path is not None or lazy:
+            # The length of a run (and the metrics' dtypes), from one run
+            # here: the store is made, and the lazy arrays declared, before
+            # the chunks start.
             first = {k: v[:1] for k, v in flat.items()}
-            length = int(_forcectl.sweep_step(plant, duration=duration, traces=False, metrics=False, **first)["samples"])
-            if chunk >= 1:
-                _dask.create_zarr(zarr_path, runs, length, chunk, kind)
+            probe = dict(_forcectl.sweep_step(plant, duration=duration, band=band, threads=1, traces=False, metrics=metrics, **first))
+        if zarr_path is not None and chunk >= 1:
+            _dask.create_zarr(zarr_path, runs, int(probe["samples"]), chunk, kind)
         options = dict(duration=duration, band=band, traces=bool(traces), metrics=metrics, single=kind == np.float32)
-        raw = _dask.sweep_on(
-            client,
-            plant,
-            flat,
-            runs,
-            chunk_runs=chunk,
-            threads=threads,
-            options=options,
-            report=report if (bar is not None or callback is not None) else None,
-            zarr_path=zarr_path,
-        )
+        if lazy:
+            raw = _dask.sweep_lazy(
+                client, plant, flat, runs, chunk_runs=chunk, threads=threads, options=options, probe=probe, zarr_path=zarr_path
+            )
+        else:
+            raw = _dask.sweep_on(
+                client,
+                plant,
+                flat,
+                runs,
+                chunk_runs=chunk,
+                threads=threads,
+                options=options,
+                report=report if (bar is not None or callback is not None) else None,
+                zarr_path=zarr_path,
+            )
         if zarr_path is not None:
             import dask.array as da
 
@@ -383,6 +425,8 @@ def sweep(
         return SweepResult({k: v for k, v in swept.items()} if grid else {}, shape, params, raw)
     if isinstance(traces, str):
         raise ValueError(f"sweep: `traces` = {traces!r} needs a `client` (a Dask cluster); locally use `out=`")
+    if lazy:
+        raise ValueError("sweep: `lazy` needs a `client` (a Dask cluster)")
     raw = _forcectl.sweep_step(
         plant,
         duration=duration,
