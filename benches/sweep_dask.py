@@ -13,10 +13,14 @@ metrics of every run kept, no traces.
 The cluster: ``LocalCluster(n_workers=2, threads_per_worker=1,
 processes=True, host="127.0.0.1", dashboard_address=None)``, started once
 and warmed with one small sweep before timing. Local: ``forcectl.sweep(...,
-threads=2)``. Each figure is the median of ``--repeat`` calls. The first
-lines name the machine (processor, cores), the date and the load average
-before and after the run, for BENCHMARKS.md: take figures only on a quiet
-machine. The script is not run by scripts/test.
+threads=2)``. Each repeat times the local sweep and then the cluster's at
+every chunk size, so that a load that comes and goes on a shared host
+weighs on both alike; a figure is the median of ``--repeat`` times, and an
+overhead the median of the repeats' ratios of the cluster's time to the
+local time of the same repeat. The first lines name the machine
+(processor, cores, vector extensions), the date and the load average
+before and after the run, for BENCHMARKS.md. The script is not run by
+scripts/test.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import os
 import platform
 import statistics
 import time
-from typing import Callable, List
+from typing import Callable, Dict, List
 
 import numpy as np
 from distributed import Client, LocalCluster
@@ -46,13 +50,20 @@ def cpu_name() -> str:
     return platform.processor() or "unknown"
 
 
-def median_time(f: Callable[[], object], repeat: int) -> float:
-    times: List[float] = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+def isa() -> str:
+    """The vector extensions the sweep dispatches on, as /proc/cpuinfo lists them."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            flags = next((line.split(":", 1)[1].split() for line in f if line.startswith("flags")), [])
+    except OSError:
+        return "unknown"
+    return ", ".join(x for x in ("avx2", "fma", "avx512f") if x in flags) or "none of avx2, fma, avx512f"
+
+
+def timed(f: Callable[[], object]) -> float:
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
 
 
 def main() -> None:
@@ -62,16 +73,14 @@ def main() -> None:
     ap.add_argument("--chunks", default="1000,10000,100000", help="chunk sizes, runs, comma-separated")
     args = ap.parse_args()
 
-    print(f"# {cpu_name()}, {os.cpu_count()} logical cores, {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC")
+    print(f"# {cpu_name()}, {os.cpu_count()} logical cores, {isa()}, {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC")
     print(f"# load average before: {os.getloadavg()}")
     gains = np.linspace(0.01, 0.2, args.side)
     stiffness = np.linspace(100.0, 1000.0, args.side)
     runs = args.side * args.side
     kw = dict(gain=gains, stiffness=stiffness, samples=1000, traces=False, progress=False)
 
-    local = median_time(lambda: forcectl.sweep(threads=2, **kw), args.repeat)  # type: ignore[arg-type]
-    print(f"local, 2 threads: {local:.3f} s, {local / runs * 1e9:.0f} ns per run")
-
+    chunks = [int(c) for c in args.chunks.split(",")]
     cluster = LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
     )
@@ -79,16 +88,26 @@ def main() -> None:
     try:
         forcectl.sweep(gain=gains[:10], samples=1000, traces=False, client=client, progress=False)
         base = forcectl.sweep(threads=2, **kw)  # type: ignore[arg-type]
-        print("chunk_runs | time | per run | overhead against local")
-        for chunk in (int(c) for c in args.chunks.split(",")):
+        for chunk in chunks:
             remote = forcectl.sweep(client=client, chunk_runs=chunk, **kw)  # type: ignore[arg-type]
             assert base.metrics is not None and remote.metrics is not None
             assert all(base.metrics[m].tobytes() == remote.metrics[m].tobytes() for m in base.metrics.fields)
-            t = median_time(lambda: forcectl.sweep(client=client, chunk_runs=chunk, **kw), args.repeat)  # type: ignore[arg-type]
-            print(f"{chunk} | {t:.3f} s | {t / runs * 1e9:.0f} ns | {100 * (t / local - 1):+.1f} %")
+        local: List[float] = []
+        times: Dict[int, List[float]] = {c: [] for c in chunks}
+        for _ in range(args.repeat):
+            local.append(timed(lambda: forcectl.sweep(threads=2, **kw)))  # type: ignore[arg-type]
+            for chunk in chunks:
+                times[chunk].append(timed(lambda: forcectl.sweep(client=client, chunk_runs=chunk, **kw)))  # type: ignore[arg-type]
     finally:
         client.close()
         cluster.close()
+    t_local = statistics.median(local)
+    print(f"local, 2 threads: {t_local:.3f} s, {t_local / runs * 1e9:.0f} ns per run (times: {', '.join(f'{t:.2f}' for t in local)})")
+    print("chunk_runs | time | per run | cluster / local (median of repeats) | times, s")
+    for chunk in chunks:
+        t = statistics.median(times[chunk])
+        ratio = statistics.median(c / l for c, l in zip(times[chunk], local))
+        print(f"{chunk} | {t:.3f} s | {t / runs * 1e9:.0f} ns | {ratio:.3f} | {', '.join(f'{x:.2f}' for x in times[chunk])}")
     print(f"# load average after: {os.getloadavg()}")
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import pickle
 import signal
+import time
 from typing import Iterator
 
 import dask.array as da
@@ -256,3 +257,44 @@ def test_a_lazy_sweep_stays_on_the_cluster_until_computed(client: Client, monkey
     assert done is not None
     for m in local.metrics.fields:
         assert done[m].tobytes() == local.metrics[m].tobytes(), m
+
+
+def _chunk_keys(client: Client) -> "set[str]":
+    """The keys of the sweep chunks the scheduler holds."""
+
+    def keys(dask_scheduler: "object") -> "list[str]":
+        return [str(k) for k in dask_scheduler.tasks if str(k).startswith("run_chunk")]  # type: ignore[attr-defined]
+
+    return set(client.run_on_scheduler(keys))
+
+
+def test_ctrl_c_cancels_the_chunks_on_the_cluster(client: Client) -> None:
+    # 40 chunks of 5000 runs × 20 000 samples, metrics only: many seconds
+    # of work, interrupted when the first chunk is in.
+    before = _chunk_keys(client)
+    seen = []
+
+    def interrupt(done: int, total: int) -> None:
+        seen.append(done)
+        os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C delivers it
+
+    with pytest.raises(KeyboardInterrupt) as info:
+        forcectl.sweep(
+            gain=np.linspace(0.01, 0.2, 400),
+            stiffness=np.linspace(100.0, 1000.0, 500),
+            samples=20_000,
+            traces=False,
+            client=client,
+            chunk_runs=5000,
+            callback=interrupt,
+        )
+    assert seen and seen[0] == 5000 and seen[-1] < 200_000
+    # The interrupted sweep's futures are still referenced (by the traceback
+    # in `info`), so only a cancel takes their chunks off the scheduler.
+    assert info.value.__traceback__ is not None
+    deadline = time.monotonic() + 60.0
+    while _chunk_keys(client) - before and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _chunk_keys(client) - before
+    # The cluster still works afterwards.
+    assert forcectl.sweep(gain=GAINS, duration=0.1, client=client, chunk_runs=2).runs == 5

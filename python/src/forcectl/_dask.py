@@ -8,6 +8,7 @@ thread count it lands on, so the result is bit for bit the local sweep's.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
@@ -57,49 +58,48 @@ def _chunks(runs: int, chunk_runs: int) -> List[Tuple[int, int]]:
     return [(a, min(a + chunk_runs, runs)) for a in range(0, runs, chunk_runs)]
 
 
-def _submit(
-    client: Any,
-    plant: Any,
-    flat: Dict[str, npt.NDArray[np.float64]],
-    runs: int,
-    chunk_runs: int,
-    threads: int,
-    options: Dict[str, Any],
-    zarr_path: Optional[str],
-) -> Tuple[List[Tuple[int, int]], List[Any]]:
-    """The chunks' spans of runs and their futures (each run again elsewhere,
-    up to 3 times, if its worker dies)."""
-    if chunk_runs < 1:
-        raise _forcectl.ConfigError(f"sweep: `chunk_runs` = {chunk_runs} must be at least 1")
-    spans = _chunks(runs, chunk_runs)
-    futures = []
-    for a, b in spans:
-        part = {k: (v[a:b] if v.size == runs and runs > 1 else v) for k, v in flat.items()}
-        rows = None if zarr_path is None else (zarr_path, a, b)
-        futures.append(client.submit(run_chunk, plant, part, threads, options, rows, pure=False, retries=3))
-    return spans, futures
+@dataclass(frozen=True)
+class Job:
+    """A sweep to cut into chunks: the plant, the flat parameter arrays of
+    its ``runs`` (length ``runs``, or 1 for a fixed parameter), the options
+    of ``_forcectl.sweep_step``, and where the traces go (``zarr_path``, an
+    array made by :func:`create_zarr` with the same ``chunk_runs``, or
+    back with the result)."""
+
+    plant: Any
+    flat: Dict[str, npt.NDArray[np.float64]]
+    runs: int
+    chunk_runs: int
+    threads: int
+    options: Dict[str, Any]
+    zarr_path: Optional[str] = None
+
+    def submit(self, client: Any) -> Tuple[List[Tuple[int, int]], List[Any]]:
+        """The chunks' spans of runs and their futures on ``client`` (each
+        run again elsewhere, up to 3 times, if its worker dies)."""
+        if self.chunk_runs < 1:
+            raise _forcectl.ConfigError(f"sweep: `chunk_runs` = {self.chunk_runs} must be at least 1")
+        spans = _chunks(self.runs, self.chunk_runs)
+        futures = []
+        for a, b in spans:
+            part = {k: (v[a:b] if v.size == self.runs and self.runs > 1 else v) for k, v in self.flat.items()}
+            rows = None if self.zarr_path is None else (self.zarr_path, a, b)
+            futures.append(
+                client.submit(run_chunk, self.plant, part, self.threads, self.options, rows, pure=False, retries=3)
+            )
+        return spans, futures
 
 
-def sweep_on(
-    client: Any,
-    plant: Any,
-    flat: Dict[str, npt.NDArray[np.float64]],
-    runs: int,
-    *,
-    chunk_runs: int,
-    threads: int,
-    options: Dict[str, Any],
-    report: Optional[Callable[[int, int], None]],
-    zarr_path: Optional[str] = None,
-) -> Dict[str, Any]:
-    """The raw result of ``_forcectl.sweep_step`` over all ``runs``, computed
-    chunk by chunk on ``client``'s workers. A chunk whose worker dies is
-    run again elsewhere (up to 3 times); Ctrl-C cancels the chunks. With
-    ``zarr_path`` (an array made by :func:`create_zarr` with the same
-    ``chunk_runs``) the traces are written there and not returned."""
+def sweep_on(client: Any, job: Job, report: Optional[Callable[[int, int], None]]) -> Dict[str, Any]:
+    """The raw result of ``_forcectl.sweep_step`` over all the job's runs,
+    computed chunk by chunk on ``client``'s workers, ``report(done, runs)``
+    as chunks finish. A chunk whose worker dies is run again elsewhere (up
+    to 3 times); Ctrl-C cancels the chunks. With a ``zarr_path`` the traces
+    are written there and not returned."""
     from distributed import as_completed
 
-    spans, futures = _submit(client, plant, flat, runs, chunk_runs, threads, options, zarr_path)
+    runs = job.runs
+    spans, futures = job.submit(client)
     index = {f.key: i for i, f in enumerate(futures)}
     results: List[Optional[Dict[str, Any]]] = [None] * len(futures)
     done = 0
@@ -122,18 +122,7 @@ def sweep_on(
     return raw
 
 
-def sweep_lazy(
-    client: Any,
-    plant: Any,
-    flat: Dict[str, npt.NDArray[np.float64]],
-    runs: int,
-    *,
-    chunk_runs: int,
-    threads: int,
-    options: Dict[str, Any],
-    probe: Dict[str, Any],
-    zarr_path: Optional[str] = None,
-) -> Dict[str, Any]:
+def sweep_lazy(client: Any, job: Job, probe: Dict[str, Any]) -> Dict[str, Any]:
     """As :func:`sweep_on`, but returns at once with the chunks running on
     the cluster and their results left there: every array of the raw result
     is a ``dask.array`` over the chunks' futures, one block per chunk,
@@ -144,14 +133,14 @@ def sweep_lazy(
 
     import dask.array as da
 
-    spans, futures = _submit(client, plant, flat, runs, chunk_runs, threads, options, zarr_path)
+    spans, futures = job.submit(client)
     samples = int(probe["samples"])
-    raw: Dict[str, Any] = {"runs": runs, "samples": samples, "period": probe["period"]}
+    raw: Dict[str, Any] = {"runs": job.runs, "samples": samples, "period": probe["period"]}
     arrays: Dict[str, Tuple[Tuple[int, ...], np.dtype[Any]]] = {
         k: ((), np.asarray(v).dtype) for k, v in probe.items() if k not in raw
     }
-    if options["traces"] and zarr_path is None:
-        arrays["force"] = ((samples,), np.dtype(np.float32 if options["single"] else np.float64))
+    if job.options["traces"] and job.zarr_path is None:
+        arrays["force"] = ((samples,), np.dtype(np.float32 if job.options["single"] else np.float64))
     for key, (tail, dtype) in arrays.items():
         blocks = [
             da.from_delayed(client.submit(operator.getitem, f, key, retries=3), shape=(b - a,) + tail, dtype=dtype)

@@ -402,22 +402,11 @@ def sweep(
         if zarr_path is not None and chunk >= 1:
             _dask.create_zarr(zarr_path, runs, int(probe["samples"]), chunk, kind)
         options = dict(duration=duration, band=band, traces=bool(traces), metrics=metrics, single=kind == np.float32)
+        job = _dask.Job(plant, flat, runs, chunk, threads, options, zarr_path)
         if lazy:
-            raw = _dask.sweep_lazy(
-                client, plant, flat, runs, chunk_runs=chunk, threads=threads, options=options, probe=probe, zarr_path=zarr_path
-            )
+            raw = _dask.sweep_lazy(client, job, probe)
         else:
-            raw = _dask.sweep_on(
-                client,
-                plant,
-                flat,
-                runs,
-                chunk_runs=chunk,
-                threads=threads,
-                options=options,
-                report=report if (bar is not None or callback is not None) else None,
-                zarr_path=zarr_path,
-            )
+            raw = _dask.sweep_on(client, job, report if (bar is not None or callback is not None) else None)
         if zarr_path is not None:
             import dask.array as da
 
