@@ -243,12 +243,14 @@ def test_a_lazy_sweep_stays_on_the_cluster_until_computed(client: Client, monkey
     monkeypatch.undo()
 
     got = lazy.compute()
-    assert not got.lazy
+    assert not got.lazy and local.metrics is not None
     assert_identical(local, got)
     eager = local.to_xarray()
     computed = ds.compute()
     for name in eager.data_vars:
         assert computed[name].values.tobytes() == eager[name].values.tobytes(), name
+    table = lazy.to_pandas()
+    assert table["peak"].to_numpy().tobytes() == local.metrics.peak.ravel().tobytes()
     # Metrics only: every metric lazy, no force.
     only = forcectl.sweep(client=client, chunk_runs=2, lazy=True, traces=False, **kw)  # type: ignore[arg-type]
     assert only.force is None and only.lazy
@@ -298,3 +300,29 @@ def test_ctrl_c_cancels_the_chunks_on_the_cluster(client: Client) -> None:
     assert not _chunk_keys(client) - before
     # The cluster still works afterwards.
     assert forcectl.sweep(gain=GAINS, duration=0.1, client=client, chunk_runs=2).runs == 5
+
+
+def _threads_taken(threads: int) -> int:
+    """In a worker: the thread count a chunk hands the Rust sweep for ``threads``."""
+    from forcectl import _dask, _forcectl
+
+    taken = []
+    real = _forcectl.sweep_step
+
+    def record(*args: object, threads: int, **kwargs: object) -> object:
+        taken.append(threads)
+        return real(*args, threads=threads, **kwargs)  # type: ignore[arg-type]
+
+    _dask._forcectl.sweep_step = record  # type: ignore[assignment]
+    try:
+        options = dict(duration=0.1, band=0.02, traces=False, metrics=True, single=False)
+        _dask.run_chunk(None, {"gain": np.array([0.05, 0.06])}, threads, options)
+    finally:
+        _dask._forcectl.sweep_step = real  # type: ignore[assignment]
+    return taken[0]
+
+
+@pytest.mark.parametrize("threads", [0, 1, 2, 8])
+def test_a_chunk_takes_no_more_threads_than_its_worker_has(client: Client, threads: int) -> None:
+    # The workers have one thread each: 0 (all) and anything above 1 give 1.
+    assert client.submit(_threads_taken, threads, pure=False).result() == 1

@@ -145,12 +145,13 @@ class SweepResult:
         return out
 
     def to_pandas(self) -> Any:
-        """One row per run: the parameters and the metrics (needs pandas)."""
+        """One row per run: the parameters and the metrics (needs pandas;
+        the metrics of a lazy result are computed)."""
         import pandas as pd
 
         cols: Dict[str, Any] = {k: v.ravel() for k, v in self.params.items()}
         if self.metrics is not None:
-            cols.update({k: v.ravel() for k, v in self.metrics.items()})
+            cols.update({k: np.asarray(v).ravel() for k, v in self.metrics.items()})
         return pd.DataFrame(cols)
 
     def to_xarray(self) -> Any:
