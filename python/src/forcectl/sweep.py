@@ -321,7 +321,8 @@ def sweep(
         ``out`` is not a ``float64`` or ``float32`` ndarray.
     ValueError
         ``out`` is not C-contiguous or writeable, or has the wrong size;
-        ``dtype`` is neither ``float64`` nor ``float32``, or not ``out``'s.
+        ``dtype`` is neither ``float64`` nor ``float32``, or not ``out``'s;
+        ``lazy`` without a ``client``, or with ``progress`` or ``callback``.
     KeyboardInterrupt
         Ctrl-C during the sweep: the workers stop after their current batch.
     """
