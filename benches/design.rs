@@ -11,7 +11,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use forcectl_sim::design::{ForceLoop, GainSearch};
 use forcectl_sim::plant::TfPlant;
-use forcectl_sim::scenario::{NOMINAL_STIFFNESS, Seed1Plant, design_tf};
+use forcectl_sim::scenario::{NOMINAL_STIFFNESS, Riko106Plant, design_tf};
 
 mod common;
 use common::ThreadCpuTime;
@@ -23,8 +23,8 @@ fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 }
 
 fn design(c: &mut Criterion<ThreadCpuTime>) {
-    let printed = ForceLoop::new(TfPlant::seed1().tf(), NOMINAL_STIFFNESS, 0.997).unwrap();
-    let joint_tf = design_tf(&Seed1Plant::Joint.step_plant(), NOMINAL_STIFFNESS).unwrap();
+    let printed = ForceLoop::new(TfPlant::riko106().tf(), NOMINAL_STIFFNESS, 0.997).unwrap();
+    let joint_tf = design_tf(&Riko106Plant::Joint.step_plant(), NOMINAL_STIFFNESS).unwrap();
     let joint = ForceLoop::new(joint_tf, NOMINAL_STIFFNESS, 0.997).unwrap();
     let search = GainSearch::default();
     // Nemec & Zlajpah 1994 Fig. 2's range on the printed G(z): up to past the critical gain.

@@ -17,11 +17,11 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use forcectl_sim::env::geometry::{Environment, Material, Pad, SurfaceContact, SurfaceContactConfig, Workpiece};
 use forcectl_sim::plant::{ElasticArm, ElasticArmConfig, JointPlant, JointPlantConfig, PositionLoop, TfPlant};
 use forcectl_sim::robot::ur3;
-use forcectl_sim::scenario::seed2::outer::{Derivative, Law};
-use forcectl_sim::scenario::seed2::polishing::PolishProtocol;
-use forcectl_sim::scenario::seed2::{self};
 use forcectl_sim::scenario::stiffness::XI;
-use forcectl_sim::scenario::{LoopDesign, NOMINAL_STIFFNESS, Seed1Plant, StepScenario, run_step};
+use forcectl_sim::scenario::ur3::outer::{Derivative, Law};
+use forcectl_sim::scenario::ur3::polishing::PolishProtocol;
+use forcectl_sim::scenario::ur3::{Loop, PICK_BAND, Stroke, Ur3 as Ur3Cell};
+use forcectl_sim::scenario::{LoopDesign, NOMINAL_STIFFNESS, Riko106Plant, StepScenario, run_step};
 use nalgebra::{Point3, SVector, Vector3, Vector6};
 
 mod common;
@@ -32,11 +32,11 @@ const MASK: usize = TABLE - 1;
 // ---------------------------------------------------------------------------
 // Nemec & Zlajpah 1994.
 
-fn seed1(c: &mut Criterion<ThreadCpuTime>) {
+fn riko106(c: &mut Criterion<ThreadCpuTime>) {
     let u = uniform_f64(20, -1.0, 1.0);
-    let mut g = TfPlant::seed1();
+    let mut g = TfPlant::riko106();
     let mut k = 0;
-    c.bench_function("plant/TfPlant.step/seed1", |b| {
+    c.bench_function("plant/TfPlant.step/riko106", |b| {
         b.iter(|| {
             let y = g.step(black_box(u[k & MASK]));
             k += 1;
@@ -44,13 +44,16 @@ fn seed1(c: &mut Criterion<ThreadCpuTime>) {
         })
     });
 
-    let cfg =
-        JointPlantConfig { params: Seed1Plant::joint_params(), step_ns: 100_000, position_loop: PositionLoop::Sampled };
+    let cfg = JointPlantConfig {
+        params: Riko106Plant::joint_params(),
+        step_ns: 100_000,
+        position_loop: PositionLoop::Sampled,
+    };
     let mut joint = JointPlant::new(cfg).unwrap();
     joint.command(1e-3, 0.0);
     let f = uniform_f64(21, -10.0, 10.0);
     let mut k = 0;
-    c.bench_function("plant/JointPlant.step/seed1", |b| {
+    c.bench_function("plant/JointPlant.step/riko106", |b| {
         b.iter(|| {
             joint.step(black_box(f[k & MASK]));
             k += 1;
@@ -66,13 +69,13 @@ fn seed1(c: &mut Criterion<ThreadCpuTime>) {
 /// anti-alias filter at the 100 µs plant step (100 000 plant steps, 6 250
 /// axis ticks, 1 000 main ticks), trace and metrics included.
 fn joint_split(c: &mut Criterion<ThreadCpuTime>) {
-    let plant = Seed1Plant::Joint.step_plant();
+    let plant = Riko106Plant::Joint.step_plant();
     let design = LoopDesign::new(&plant, NOMINAL_STIFFNESS, XI, 0.5).unwrap();
-    let sc = StepScenario { plant, gain: design.gain, xi: XI, duration_ns: 10_000_000_000, ..StepScenario::seed1() };
+    let sc = StepScenario { plant, gain: design.gain, xi: XI, duration_ns: 10_000_000_000, ..StepScenario::riko106() };
     let check = run_step(&sc).unwrap();
     assert_eq!(check.contact_losses, 0);
     assert!((check.metrics.steady_state_error / sc.force_ref).abs() < 0.02, "{:?}", check.metrics);
-    c.bench_function("scenario/JointPlant-split-10s/seed1", |b| b.iter(|| black_box(run_step(black_box(&sc)))));
+    c.bench_function("scenario/JointPlant-split-10s/riko106", |b| b.iter(|| black_box(run_step(black_box(&sc)))));
 }
 
 // ---------------------------------------------------------------------------
@@ -158,18 +161,18 @@ fn elastic_arm(c: &mut Criterion<ThreadCpuTime>) {
 /// [`PolishProtocol::full`], the HEX-EB165 sensor model, the plant at 50 µs
 /// (160 fine steps per robot period, each with forward kinematics, `J` and
 /// the contact query): approach, impact and a 0.1 m stroke at 2 mm/s
-/// (`scenario::seed2::run`, the trace of every period included).
+/// (`scenario::ur3::run`, the trace of every period included).
 fn polishing(c: &mut Criterion<ThreadCpuTime>) {
-    let ur3 = seed2::Ur3::load().unwrap();
+    let ur3 = Ur3Cell::load().unwrap();
     let surface = PolishProtocol::full().surface;
-    let stroke = seed2::Stroke { from: 0.0, to: 0.1, speed: 0.002 };
+    let stroke = Stroke { from: 0.0, to: 0.1, speed: 0.002 };
     let piv = Law::Piv.config(Derivative::PerSample);
-    let once = || seed2::run(&ur3, seed2::Loop::Velocity, piv, 5.0, &surface, &stroke, 300).unwrap();
+    let once = || forcectl_sim::scenario::ur3::run(&ur3, Loop::Velocity, piv, 5.0, &surface, &stroke, 300).unwrap();
     // The run is the claim's: about 60 s simulated, the force held.
     let r = once();
     let t = r.column("time_s");
     let simulated = t[t.len() - 1] - t[0];
-    let m = r.tracking_metrics(seed2::PICK_BAND).unwrap();
+    let m = r.tracking_metrics(PICK_BAND).unwrap();
     println!(
         "polishing: {simulated:.2} s simulated ({} periods), mean {:.3} N (5 N), std {:.3} N",
         t.len(),
@@ -184,7 +187,7 @@ fn polishing(c: &mut Criterion<ThreadCpuTime>) {
 criterion_group! {
     name = benches;
     config = common::micro();
-    targets = seed1, elastic_arm
+    targets = riko106, elastic_arm
 }
 criterion_group! {
     name = runs;

@@ -40,7 +40,7 @@ fn runs<'a>(gain: &'a [f64], stiffness: &'a [f64]) -> StepRuns<'a> {
 }
 
 fn base() -> StepScenario {
-    StepScenario { duration_ns: SAMPLES as u64 * 10_000_000, ..StepScenario::seed1() }
+    StepScenario { duration_ns: SAMPLES as u64 * 10_000_000, ..StepScenario::riko106() }
 }
 
 const NO_METRICS: RunMetrics = RunMetrics {

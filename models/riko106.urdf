@@ -2,7 +2,7 @@
 <!--
   A RIKO-106-like 6-axis industrial arm for forcectl. Nemec and
   Zlajpah (1994) give only the drive of the third joint (gear n = 1/70,
-  H_eff, B_eff, motor constants: models/seed1_joint.toml); EVERY number in
+  H_eff, B_eff, motor constants: models/riko106_joint.toml); EVERY number in
   this file is ASSUMED: a PUMA-like 6R geometry (shoulder offset, elbow
   offset, spherical wrist) of a PUMA-class arm of the early 1990s. See
   models/README.md.

@@ -486,7 +486,7 @@ fn fault_detection_allocates_nothing() {
     };
     let mut ctl = ForceController::new(cfg, pi).unwrap();
     let mut check = CrossCheck::new(CrossCheckConfig { tolerance: r(0.5), samples: 3 }).unwrap();
-    let mut watchdog = TickMonitor::new(TickMonitorConfig::seed1(1_000_000)).unwrap();
+    let mut watchdog = TickMonitor::new(TickMonitorConfig::main_10ms(1_000_000)).unwrap();
     let mut link = AxisLink::<f64, 3, 4>::new(AxisLinkConfig::default()).unwrap();
     let (n, (acc, faults)) = allocations_during(|| {
         let (mut acc, mut faults) = (0.0, 0usize);

@@ -21,7 +21,7 @@ mod common;
 use common::folder::{snapshot, workspace};
 use forcectl_log::{LogError, LogReader, LogWriter};
 use forcectl_model::ModelError;
-use forcectl_model::params::{load_arm_params, load_seed1_joint};
+use forcectl_model::params::{load_arm_params, load_riko106_joint};
 use forcectl_model::urdf::load_chain;
 
 fn models() -> PathBuf {
@@ -42,7 +42,7 @@ fn b1_model_loaders_refuse_bad_paths_naming_them_and_create_nothing() {
         assert!(msg.starts_with(&format!("{}: cannot read:", path.display())), "{msg}");
         let e = load_arm_params::<6>(&path).map(|_| ()).unwrap_err();
         assert!(e.to_string().starts_with(&format!("{}: cannot read:", path.display())), "{e}");
-        let e = load_seed1_joint(&path).map(|_| ()).unwrap_err();
+        let e = load_riko106_joint(&path).map(|_| ()).unwrap_err();
         assert!(e.to_string().starts_with(&format!("{}: cannot read:", path.display())), "{e}");
     }
     // A file of the other kind: a parameter file given as URDF and back.
@@ -52,7 +52,7 @@ fn b1_model_loaders_refuse_bad_paths_naming_them_and_create_nothing() {
     assert!(e.to_string().starts_with(&format!("{}:", models().join("ur3.urdf").display())), "{e}");
     // An empty file.
     fs::write(d.join("empty.toml"), "").unwrap();
-    let e = load_seed1_joint(d.join("empty.toml")).map(|_| ()).unwrap_err();
+    let e = load_riko106_joint(d.join("empty.toml")).map(|_| ()).unwrap_err();
     assert!(e.to_string().contains("missing field"), "{e}");
     fs::remove_file(d.join("empty.toml")).unwrap();
     assert_eq!(snapshot(d), before, "a loader changed the folder");

@@ -28,7 +28,7 @@ use forcectl_sim::scenario::faults::{
     MAX_FORCE, MAX_SPEED, RECALIBRATE_AFTER_NS, SURFACE_DROP, experiment, run_fault,
 };
 use forcectl_sim::scenario::{
-    ControllerLimits, Experiment, Handover, MainTiming, Perturbation, Seed1Plant, Unperturbed, run_adaptive,
+    ControllerLimits, Experiment, Handover, MainTiming, Perturbation, Riko106Plant, Unperturbed, run_adaptive,
     run_adaptive_with,
 };
 
@@ -83,7 +83,7 @@ fn sensor_flags(o: &FaultOutcome) -> Vec<(u64, SensorFault)> {
 fn unperturbed_the_fault_harness_is_run_adaptive_bit_for_bit() {
     // The hook and the controller limits are the only differences; with
     // nothing perturbed and the limits out of the way the trace is the same.
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let exp = Experiment::new(plant, forcectl_sim::scenario::stiffness::XI).unwrap();
         let sc = exp.rise_scenario(forcectl_sim::scenario::GainMode::Adaptive);
         let a = run_adaptive(&sc).unwrap();

@@ -59,7 +59,7 @@ def test_stiffness_estimator_finds_the_spring_and_the_gain_follows() -> None:
     assert gain.step([1400.0], has_data=False)[0] == 0.06
 
 
-def test_outer_pi_law_matches_seed2_table1() -> None:
+def test_outer_pi_law_matches_perez_ubeda2020_table1() -> None:
     law = forcectl.OuterLaw(kp=0.001, ki=0.0001, max=0.05, max_rate=10.0, period=0.002)
     u = law.step(5.0, 3.0)
     assert u[0] == pytest.approx(0.001 * 2.0 + 0.0001 * 0.002 * 2.0, rel=1e-14)
@@ -75,7 +75,7 @@ def test_joint_plant_tracks_its_command() -> None:
     for _ in range(20_000):
         j.step()
     assert j.position == pytest.approx(1e-3, abs=1e-9)  # G1(0) = 1
-    assert forcectl.seed1_joint_params()["k_p"] == 1400.0
+    assert forcectl.riko106_joint_params()["k_p"] == 1400.0
 
 
 def test_step_metrics_of_a_first_order_response() -> None:

@@ -39,7 +39,7 @@ def test_closed_loop_poles_equal_python_control(gain: float) -> None:
 
 def test_exported_loop_is_python_controls_loop() -> None:
     lp = forcectl.ForceLoop()
-    assert forcectl.to_transfer_function(forcectl.TfPlant.seed1()).dt == 0.01
+    assert forcectl.to_transfer_function(forcectl.TfPlant.riko106()).dt == 0.01
     exported = forcectl.closed_loop(lp, 0.06)
     np.testing.assert_allclose(
         np.sort_complex(control.poles(exported)), np.sort_complex(lp.poles(0.06)), rtol=1e-9, atol=1e-12

@@ -96,11 +96,11 @@ def test_unknown_keyword_arguments_are_refused() -> None:
 
 def test_model_error(tmp_path: pathlib.Path) -> None:
     root = pathlib.Path(__file__).resolve().parents[2]
-    good = forcectl.load_joint_params(root / "models" / "seed1_joint.toml")
+    good = forcectl.load_joint_params(root / "models" / "riko106_joint.toml")
     assert good["position_gain"] == 1400.0 and good["params"]["n"] == pytest.approx(1 / 70)
     forcectl.JointPlant(params=good["params"])
     bad = tmp_path / "joint.toml"
-    bad.write_text((root / "models" / "seed1_joint.toml").read_text().replace("resistance = 0.91", "resistance = -0.91"))
+    bad.write_text((root / "models" / "riko106_joint.toml").read_text().replace("resistance = 0.91", "resistance = -0.91"))
     with pytest.raises(forcectl.ModelError) as e:
         forcectl.load_joint_params(bad)
     assert isinstance(e.value, ValueError)

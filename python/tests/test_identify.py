@@ -118,7 +118,7 @@ def test_gain_margin_of_the_1994_loop_against_python_control() -> None:
     gain margin is K_crit/K_f = 1/|L(−1)|, with L(−1) evaluated by
     python-control itself. python-control's own ``stability_margins`` does
     not find it (0.10.2 reports 2.7e-7 at ω = 0, the PI's integrator)."""
-    loop = forcectl.ForceLoop(forcectl.TfPlant.seed1(), stiffness=350.0, xi=0.997)
+    loop = forcectl.ForceLoop(forcectl.TfPlant.riko106(), stiffness=350.0, xi=0.997)
     ours = loop.critical_gain() / 0.06
     L = forcectl.open_loop(loop, 0.06)
     at_minus_1 = complex(L(-1.0))

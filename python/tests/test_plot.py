@@ -11,7 +11,7 @@ import forcectl  # noqa: E402
 from forcectl import plot  # noqa: E402
 
 
-def test_root_locus_of_seed1_fig2_marks_the_design_gains() -> None:
+def test_root_locus_of_nemec1994_fig2_marks_the_design_gains() -> None:
     ax = plot.root_locus()
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("critical K_f = 0.2244" in s for s in labels)
@@ -45,13 +45,13 @@ def test_seed_figures_draw_and_close() -> None:
     axes = r.plot()
     assert len(axes) == 3
     np.testing.assert_array_equal(axes[2].lines[1].get_ydata(), r.adaptive.estimate)
-    inner = forcectl.seed2.inner_loops(stroke=(0.16, 0.165, 0.001))
+    inner = forcectl.ur3.inner_loops(stroke=(0.16, 0.165, 0.001))
     axes = inner.plot()
     assert len(axes) == 4 and [len(ax.lines) for ax in axes[:3]] == [3, 3, 3]
-    outer = forcectl.seed2.outer_laws(stroke=(0.0, 0.004, 0.002))
+    outer = forcectl.ur3.outer_laws(stroke=(0.0, 0.004, 0.002))
     axes = outer.plot()
     assert [t.get_text() for t in axes[1].get_legend().get_texts()][:3] == ["P", "PI", "P+FF"]
-    polish = forcectl.seed2.polishing(stroke=(0.0, 0.004, 0.002))
+    polish = forcectl.ur3.polishing(stroke=(0.0, 0.004, 0.002))
     axes = polish.plot()
     assert len(axes) == 3
     ax = plot.force_traces(polish)

@@ -76,7 +76,7 @@ def test_a_cluster_sweep_is_the_local_sweep_bit_for_bit(client: Client, chunk_ru
 
 
 def test_a_plant_pickles_and_a_sweep_on_it_runs_on_the_cluster(client: Client) -> None:
-    plant = forcectl.TfPlant.seed1().delayed(2)
+    plant = forcectl.TfPlant.riko106().delayed(2)
     copy = pickle.loads(pickle.dumps(plant))
     np.testing.assert_array_equal(copy.num, plant.num)
     np.testing.assert_array_equal(copy.den, plant.den)

@@ -15,7 +15,7 @@ use forcectl_cli::program::exec::SinkLogger;
 use forcectl_cli::program::{CellSpec, Interpreter, Logger, Robot, RunConfig, Status, check, parse};
 use forcectl_log::{LogSink, LogWriter};
 use forcectl_sim::scenario::deburr::{DeburrCell, DeburrConfig, riko_arm};
-use forcectl_sim::scenario::seed2::Ur3;
+use forcectl_sim::scenario::ur3::Ur3;
 
 #[global_allocator]
 static ALLOC: Counting = Counting;

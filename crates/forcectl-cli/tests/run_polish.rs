@@ -8,7 +8,7 @@ use forcectl_cli::program::cells::{CellRun, POLISH_APPROACH_SPEED, PolishCellCon
 use forcectl_cli::program::{TrackReport, phase_index};
 use forcectl_sim::env::geometry::{Material, Pad, series};
 use forcectl_sim::robot::UR3_CARTESIAN_STIFFNESS;
-use forcectl_sim::scenario::seed2::{PERIOD, sensor_config};
+use forcectl_sim::scenario::ur3::{PERIOD, sensor_config};
 
 /// Pérez-Ubeda et al. 2020 Table 6: PIV's proportional gain, (m/s)/N.
 const K_PF: f64 = 0.001;

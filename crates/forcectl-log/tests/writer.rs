@@ -283,7 +283,7 @@ fn metadata_records_are_written() {
     let sink = SharedSink::default();
     let mut log = LogWriter::from_writer(sink.clone(), "memory", WriterOptions::default()).unwrap();
     log.write_force(1, &common::force(1)).unwrap();
-    let entries = [("scenario".to_owned(), "seed1-fig5".to_owned()), ("k_f".to_owned(), "0.066".to_owned())];
+    let entries = [("scenario".to_owned(), "nemec1994-fig5".to_owned()), ("k_f".to_owned(), "0.066".to_owned())];
     log.write_metadata("forcectl.run", &entries.into_iter().collect()).unwrap();
     // Writing metadata closes the chunk.
     assert_eq!(log.flushed().total(), 1);
@@ -293,6 +293,6 @@ fn metadata_records_are_written() {
     assert_eq!(summary.metadata_indexes.len(), 1);
     let metadata = mcap::read::metadata(&bytes, &summary.metadata_indexes[0]).unwrap();
     assert_eq!(metadata.name, "forcectl.run");
-    assert_eq!(metadata.metadata["scenario"], "seed1-fig5");
+    assert_eq!(metadata.metadata["scenario"], "nemec1994-fig5");
     assert_eq!(metadata.metadata["k_f"], "0.066");
 }

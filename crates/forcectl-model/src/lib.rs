@@ -70,7 +70,7 @@ pub use arm::{Arm, ModelFile, ModelText, arm_from_str, load_arm};
 #[cfg(feature = "std")]
 pub use error::ModelError;
 #[cfg(feature = "std")]
-pub use params::{ArmParams, DriveParams, Seed1Joint};
+pub use params::{ArmParams, DriveParams, Riko106Joint};
 #[cfg(feature = "std")]
 pub use urdf::UrdfChain;
 

@@ -80,7 +80,7 @@ pub struct DriveParams<const N: usize> {
 }
 
 /// Nemec & Zlajpah's parameter table for the third joint of the RIKO 106 (§2.1), read
-/// by [`load_seed1_joint`].
+/// by [`load_riko106_joint`].
 ///
 /// The printed table repeats two symbols: `K_v` is both the velocity
 /// feed-forward gain (15900) and the proportional velocity gain
@@ -88,7 +88,7 @@ pub struct DriveParams<const N: usize> {
 /// "V/rad", read V s/rad) and the torque constant (0.23 N m/A, the `K_i` of
 /// eq. 6–8). The names below say which is which.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Seed1Joint {
+pub struct Riko106Joint {
     /// `K_f`, gain of the PI force controller (eq. 9), rad/N (0.06).
     pub force_gain: f64,
     /// `ξ`, zero of the PI force controller `K_f (1 − ξ z⁻¹)/(1 − z⁻¹)` (0.997).
@@ -123,7 +123,7 @@ pub struct Seed1Joint {
     pub period: f64,
 }
 
-impl Seed1Joint {
+impl Riko106Joint {
     /// Nemec & Zlajpah's gear ratio `n = 1/reduction` (1/70).
     pub fn gear_ratio(&self) -> f64 {
         1.0 / self.reduction
@@ -180,33 +180,33 @@ struct DriveSection {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed1File {
-    force_loop: Seed1Force,
-    position_loop: Seed1Position,
-    velocity_loop: Seed1Velocity,
-    motor: Seed1Motor,
-    load: Seed1Load,
-    environment: Seed1Environment,
-    timing: Seed1Timing,
+struct Riko106File {
+    force_loop: Riko106Force,
+    position_loop: Riko106Position,
+    velocity_loop: Riko106Velocity,
+    motor: Riko106Motor,
+    load: Riko106Load,
+    environment: Riko106Environment,
+    timing: Riko106Timing,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed1Force {
+struct Riko106Force {
     gain: f64,
     zero: f64,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed1Position {
+struct Riko106Position {
     gain: f64,
     velocity_feedforward: f64,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed1Velocity {
+struct Riko106Velocity {
     p: f64,
     i: f64,
     tachometer: f64,
@@ -214,7 +214,7 @@ struct Seed1Velocity {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed1Motor {
+struct Riko106Motor {
     torque_constant: f64,
     back_emf: f64,
     resistance: f64,
@@ -222,7 +222,7 @@ struct Seed1Motor {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed1Load {
+struct Riko106Load {
     damping: f64,
     inertia: f64,
     reduction: f64,
@@ -230,13 +230,13 @@ struct Seed1Load {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed1Environment {
+struct Riko106Environment {
     stiffness: f64,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed1Timing {
+struct Riko106Timing {
     period: f64,
     anti_alias_pole: f64,
 }
@@ -394,25 +394,25 @@ pub fn arm_params_from_str<const N: usize>(text: &str, file: &str) -> Result<Arm
     })
 }
 
-/// Reads Nemec & Zlajpah's single-joint parameter file (layout: `models/seed1_joint.toml`).
+/// Reads Nemec & Zlajpah's single-joint parameter file (layout: `models/riko106_joint.toml`).
 ///
 /// ```
-/// let j = forcectl_model::params::load_seed1_joint(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/seed1_joint.toml"))
+/// let j = forcectl_model::params::load_riko106_joint(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/riko106_joint.toml"))
 ///     .unwrap();
 /// assert_eq!(j.environment_stiffness, 350.0);
 /// assert!((j.gear_ratio() - 1.0 / 70.0).abs() < 1e-18);
 /// ```
-pub fn load_seed1_joint(path: impl AsRef<Path>) -> Result<Seed1Joint, ModelError> {
+pub fn load_riko106_joint(path: impl AsRef<Path>) -> Result<Riko106Joint, ModelError> {
     let (file, text) = read(path.as_ref())?;
-    seed1_joint_from_str(&text, &file)
+    riko106_joint_from_str(&text, &file)
 }
 
-/// Like [`load_seed1_joint`], from TOML text; `file` names the source in errors.
-pub fn seed1_joint_from_str(text: &str, file: &str) -> Result<Seed1Joint, ModelError> {
-    let f: Seed1File = parse(text, file)?;
+/// Like [`load_riko106_joint`], from TOML text; `file` names the source in errors.
+pub fn riko106_joint_from_str(text: &str, file: &str) -> Result<Riko106Joint, ModelError> {
+    let f: Riko106File = parse(text, file)?;
     let ck = Checker { file, joint_names: &[] };
     use Rule::{NonNegative, Positive, UnitInterval};
-    Ok(Seed1Joint {
+    Ok(Riko106Joint {
         force_gain: ck.scalar("force_loop.gain", f.force_loop.gain, Positive)?,
         force_zero: ck.scalar("force_loop.zero", f.force_loop.zero, UnitInterval)?,
         position_gain: ck.scalar("position_loop.gain", f.position_loop.gain, Positive)?,

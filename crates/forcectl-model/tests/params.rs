@@ -1,13 +1,13 @@
 //! Parameter files: the numbers in models/ against the papers, consistency
 //! between files, and malformed files (inline edits of models/ur3.toml and
-//! models/seed1_joint.toml), each an error naming file, key and value.
+//! models/riko106_joint.toml), each an error naming file, key and value.
 
 mod common;
 
 use common::model;
 use forcectl_model::ModelError;
 use forcectl_model::load_arm;
-use forcectl_model::params::{arm_params_from_str, load_arm_params, load_seed1_joint, seed1_joint_from_str};
+use forcectl_model::params::{arm_params_from_str, load_arm_params, load_riko106_joint, riko106_joint_from_str};
 use nalgebra::{Point3, SVector, Vector3};
 
 fn text(name: &str) -> String {
@@ -28,7 +28,7 @@ fn arm_error(toml: &str) -> (ModelError, String) {
 }
 
 #[test]
-fn ur3_parameters_are_seed2_table5() {
+fn ur3_parameters_are_perez_ubeda2020_table5() {
     let p = load_arm_params::<6>(model("ur3.toml")).unwrap();
     assert_eq!(p.name, "UR3");
     assert_eq!(p.period, 0.008); // 125 Hz, Pérez-Ubeda et al. 2020 §5.1
@@ -45,8 +45,8 @@ fn ur3_parameters_are_seed2_table5() {
 
 /// Every entry of Nemec & Zlajpah's §2.1 table, typed from the paper.
 #[test]
-fn seed1_joint_is_the_papers_table() {
-    let j = load_seed1_joint(model("seed1_joint.toml")).unwrap();
+fn riko106_joint_is_the_papers_table() {
+    let j = load_riko106_joint(model("riko106_joint.toml")).unwrap();
     let want = [
         ("K_f", j.force_gain, 0.06),
         ("xi", j.force_zero, 0.997),
@@ -75,9 +75,9 @@ fn seed1_joint_is_the_papers_table() {
 /// plus the link inertia about the elbow, referred to the motor, gives back
 /// H_eff (within 5 %, the spread of M33 over the workspace).
 #[test]
-fn riko_joint3_is_seed1s_joint() {
+fn riko_joint3_is_nemec1994_joint() {
     let arm = load_arm::<6>(model("riko106.urdf"), model("riko106.toml"), "base_link", "flange").unwrap();
-    let s1 = load_seed1_joint(model("seed1_joint.toml")).unwrap();
+    let s1 = load_riko106_joint(model("riko106_joint.toml")).unwrap();
     let d = arm.params.drive.as_ref().unwrap();
     assert_eq!(arm.params.reduction[2], s1.reduction);
     assert_eq!(
@@ -152,15 +152,15 @@ fn unknown_and_missing_keys() {
 }
 
 #[test]
-fn seed1_rules() {
-    let t = edited("seed1_joint.toml", "zero = 0.997", "zero = 1.2");
-    let e = seed1_joint_from_str(&t, "s1.toml").unwrap_err();
+fn nemec1994_rules() {
+    let t = edited("riko106_joint.toml", "zero = 0.997", "zero = 1.2");
+    let e = riko106_joint_from_str(&t, "s1.toml").unwrap_err();
     assert_eq!(e.to_string(), "s1.toml: `force_loop.zero` = 1.2 must lie in (0, 1]");
-    let t = edited("seed1_joint.toml", "stiffness = 350.0", "stiffness = -350.0");
-    let e = seed1_joint_from_str(&t, "s1.toml").unwrap_err();
+    let t = edited("riko106_joint.toml", "stiffness = 350.0", "stiffness = -350.0");
+    let e = riko106_joint_from_str(&t, "s1.toml").unwrap_err();
     assert_eq!(e.to_string(), "s1.toml: `environment.stiffness` = -350 must be finite and > 0");
-    let t = edited("seed1_joint.toml", "resistance = 0.91", "");
-    let e = seed1_joint_from_str(&t, "s1.toml").unwrap_err();
+    let t = edited("riko106_joint.toml", "resistance = 0.91", "");
+    let e = riko106_joint_from_str(&t, "s1.toml").unwrap_err();
     assert!(e.to_string().contains("missing field `resistance`"), "{e}");
 }
 

@@ -205,7 +205,7 @@ proptest! {
     /// deflection Δx measured by forward kinematics equal K_sq Δq (relative
     /// 1e-6).
     #[test]
-    fn seed1_eq13_joint_stiffness(q in q6(), dir in proptest::array::uniform6(-1.0..1.0f64), diag in proptest::array::uniform6(1e2..1e5f64)) {
+    fn nemec1994_eq13_joint_stiffness(q in q6(), dir in proptest::array::uniform6(-1.0..1.0f64), diag in proptest::array::uniform6(1e2..1e5f64)) {
         let arm = ur3();
         let k_sc = Matrix6::from_diagonal(&V6::from(diag));
         let j = arm.chain.jacobian(&q);
@@ -238,7 +238,7 @@ fn series_of_general_and_zero_springs() {
 /// q = (0, π/2)): J's x, y and rz rows are (−0.2, −0.2), (0.3, 0), (1, 1);
 /// K_sc = diag(100, 200, 0, 0, 0, 5) gives K_sq = [[27, 9], [9, 9]].
 #[test]
-fn seed1_eq13_planar_by_hand() {
+fn nemec1994_eq13_planar_by_hand() {
     let joint = |x: f64| Joint {
         kind: JointKind::Revolute,
         origin: Isometry3::translation(x, 0.0, 0.0),

@@ -22,10 +22,10 @@ mod log;
 mod metrics;
 mod model;
 mod phase;
-mod seed2;
 mod sim;
 mod stiffness;
 mod sweep;
+mod ur3;
 
 use pyo3::prelude::*;
 
@@ -48,16 +48,16 @@ fn _forcectl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PyJointPlant>()?;
     m.add_class::<sim::PySplitJoint>()?;
     m.add_class::<sim::PyForceLoop>()?;
-    m.add_function(wrap_pyfunction!(sim::seed1_joint_params, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::riko106_joint_params, m)?)?;
     m.add_function(wrap_pyfunction!(sim::step_response, m)?)?;
     m.add_function(wrap_pyfunction!(sim::step_metrics_of, m)?)?;
     m.add_function(wrap_pyfunction!(sim::contact_losses_of, m)?)?;
     m.add_function(wrap_pyfunction!(sim::joint_loop_plant, m)?)?;
     m.add_function(wrap_pyfunction!(stiffness::stiffness_change, m)?)?;
     m.add_class::<arm::PyElasticArm>()?;
-    m.add_function(wrap_pyfunction!(seed2::seed2_inner, m)?)?;
-    m.add_function(wrap_pyfunction!(seed2::seed2_outer, m)?)?;
-    m.add_function(wrap_pyfunction!(seed2::seed2_polishing, m)?)?;
+    m.add_function(wrap_pyfunction!(ur3::ur3_inner, m)?)?;
+    m.add_function(wrap_pyfunction!(ur3::ur3_outer, m)?)?;
+    m.add_function(wrap_pyfunction!(ur3::ur3_polishing, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_step, m)?)?;
     m.add_function(wrap_pyfunction!(model::load_joint_params, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_arrays, m)?)?;

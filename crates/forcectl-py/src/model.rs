@@ -1,17 +1,17 @@
 //! Robot model and parameter files (`forcectl-model`).
 
-use forcectl_model::params::load_seed1_joint;
+use forcectl_model::params::load_riko106_joint;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::IntoPy;
 
-/// Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, like `models/seed1_joint.toml`):
+/// Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, like `models/riko106_joint.toml`):
 /// every value of the file by its name, and under `"params"` the joint
 /// model's parameters for `JointPlant`/`SplitJoint`/`joint_loop_plant`.
 #[pyfunction]
 pub(crate) fn load_joint_params<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let j = load_seed1_joint(&path).py_err(py)?;
+    let j = load_riko106_joint(&path).py_err(py)?;
     let d = PyDict::new(py);
     for (k, v) in [
         ("force_gain", j.force_gain),

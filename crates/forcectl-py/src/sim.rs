@@ -43,8 +43,8 @@ impl PyTfPlant {
     }
 
     #[staticmethod]
-    fn seed1() -> Self {
-        Self { inner: TfPlant::seed1() }
+    fn riko106() -> Self {
+        Self { inner: TfPlant::riko106() }
     }
 
     fn step(&mut self, u: f64) -> f64 {
@@ -128,7 +128,7 @@ impl PyTfPlant {
 /// Nemec & Zlajpah's joint parameters with the overrides of `params` (a dict of field
 /// names to numbers).
 fn joint_params(params: Option<&Bound<'_, PyDict>>) -> PyResult<JointParams> {
-    let mut p = JointParams::seed1();
+    let mut p = JointParams::riko106();
     if let Some(d) = params {
         for (k, v) in d.iter() {
             let key: String = k.extract()?;
@@ -179,8 +179,8 @@ fn params_dict<'py>(py: Python<'py>, p: &JointParams) -> PyResult<Bound<'py, PyD
 
 /// The parameters of Nemec & Zlajpah's joint model (the parameter table of §2.1).
 #[pyfunction]
-pub(crate) fn seed1_joint_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    params_dict(py, &JointParams::seed1())
+pub(crate) fn riko106_joint_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    params_dict(py, &JointParams::riko106())
 }
 
 /// Nemec & Zlajpah's continuous single joint (eq. 5–8) integrated at a fine step.
@@ -315,7 +315,7 @@ impl PySplitJoint {
 /// `None` (Nemec & Zlajpah's printed `G(z)`).
 pub(crate) fn step_plant(plant: Option<&Bound<'_, PyAny>>) -> PyResult<StepPlant> {
     match plant {
-        None => Ok(StepPlant::Tf(TfPlant::seed1())),
+        None => Ok(StepPlant::Tf(TfPlant::riko106())),
         Some(p) => {
             if let Ok(tf) = p.cast::<PyTfPlant>() {
                 Ok(StepPlant::Tf(tf.borrow().inner.clone()))
@@ -446,7 +446,7 @@ impl PyForceLoop {
     #[new]
     #[pyo3(signature = (plant = None, *, stiffness = 350.0, xi = 0.997))]
     fn new(py: Python<'_>, plant: Option<PyRef<'_, PyTfPlant>>, stiffness: f64, xi: f64) -> PyResult<Self> {
-        let tf = plant.map_or_else(|| TfPlant::seed1().tf(), |p| p.inner.tf());
+        let tf = plant.map_or_else(|| TfPlant::riko106().tf(), |p| p.inner.tf());
         Ok(Self { inner: ForceLoop::new(tf, stiffness, xi).py_err(py)? })
     }
 

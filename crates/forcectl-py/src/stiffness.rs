@@ -2,7 +2,7 @@
 //! adaptive gain run through `forcectl_sim::scenario::stiffness`'s protocol.
 
 use forcectl_sim::scenario::stiffness::{self, Experiment};
-use forcectl_sim::scenario::{AdaptiveResult, GainMode, Seed1Plant, run_adaptive};
+use forcectl_sim::scenario::{AdaptiveResult, GainMode, Riko106Plant, run_adaptive};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -55,8 +55,8 @@ pub(crate) fn stiffness_change<'py>(
     xi: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let plant = match plant {
-        "printed" => Seed1Plant::Printed,
-        "joint" => Seed1Plant::Joint,
+        "printed" => Riko106Plant::Printed,
+        "joint" => Riko106Plant::Joint,
         other => {
             return Err(PyValueError::new_err(format!(
                 "stiffness_change: `plant` = {other:?} must be 'printed' or 'joint'"

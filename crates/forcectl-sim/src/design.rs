@@ -31,7 +31,7 @@
 //! Nemec & Zlajpah 1994 (§2.1, Fig. 2) designs `K_f` on its printed reduced `G(z)` with
 //! `K_se` = 350 N/rad and ξ = 0.997: unstable above 0.132 rad/N, ζ = 0.5 at
 //! 0.06 rad/N (ratio 2.2). Computed here (`cargo run -p forcectl-sim
-//! --example seed1_design` prints the table; the tests check every number
+//! --example riko106_design` prints the table; the tests check every number
 //! against the Schur–Cohn–Jury test and the constant-ζ contour):
 //!
 //! | plant | critical `K_f` (rad/N) | ζ = 0.5 `K_f` (rad/N) | ratio |
@@ -679,7 +679,7 @@ pub struct ForcePath {
 
 impl ForcePath {
     /// Nemec & Zlajpah 1994: a = 50 rad/s, `T_s` = 10 ms, 20 ms delay, `K_se` = 350 N/rad.
-    pub const fn seed1() -> Self {
+    pub const fn riko106() -> Self {
         Self { antialias_pole: 50.0, period_ns: 10_000_000, delay_ns: 20_000_000, contact_stiffness: 350.0 }
     }
 }

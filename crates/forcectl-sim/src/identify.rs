@@ -993,7 +993,7 @@ mod tests {
     #[test]
     fn the_printed_g_with_noise_keeps_delay_and_critical_gain() {
         // K_se G(z) of Nemec & Zlajpah 1994 at 350 N/rad, 0.1 N of noise, 10 s.
-        let g = TfPlant::seed1().tf();
+        let g = TfPlant::riko106().tf();
         let h = DiscreteTf { num: g.num.iter().map(|b| 350.0 * b).collect(), ..g.clone() };
         let mut p = TfPlant::from_tf(&h).unwrap();
         let (u, y) = data(&mut p, 1000, 0.5, 30.0, 0.1, 7);
@@ -1020,7 +1020,7 @@ mod tests {
 
     #[test]
     fn bad_data_get_named_errors() {
-        let mut p = TfPlant::seed1();
+        let mut p = TfPlant::riko106();
         let s = ArxSearch::default();
         let (u, y) = data(&mut p, 1000, 0.5, 30.0, 0.1, 1);
         assert!(matches!(identify(&u[..100], &y[..100], 10_000_000, &s), Err(IdentifyError::TooShort { .. })));

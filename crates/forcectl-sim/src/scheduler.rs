@@ -46,14 +46,14 @@ pub struct SchedulerConfig {
 
 impl SchedulerConfig {
     /// Nemec & Zlajpah's controller: plant at 100 µs, axis CPU at 1.6 ms, main CPU at 10 ms.
-    pub const fn seed1() -> Self {
+    pub const fn riko106() -> Self {
         Self { plant_step_ns: 100_000, axis_period_ns: 1_600_000, main_period_ns: 10_000_000 }
     }
 }
 
 impl Default for SchedulerConfig {
     fn default() -> Self {
-        Self::seed1()
+        Self::riko106()
     }
 }
 
@@ -76,7 +76,7 @@ pub struct Tick {
 ///
 /// ```
 /// use forcectl_sim::scheduler::{Scheduler, SchedulerConfig};
-/// let s = Scheduler::new(SchedulerConfig::seed1()).unwrap();
+/// let s = Scheduler::new(SchedulerConfig::riko106()).unwrap();
 /// let t: Vec<_> = s.take(3).map(|t| (t.time_ns, t.main, t.axis, t.plant_steps)).collect();
 /// assert_eq!(t, [(0, true, true, 16), (1_600_000, false, true, 16), (3_200_000, false, true, 16)]);
 /// ```

@@ -298,7 +298,7 @@ const SWEEP: Check = Check::new("Sweep");
 /// let gains = [0.02, 0.06, 0.3];
 /// let runs = StepRuns { gain: &gains, stiffness: &[350.0], xi: &[0.997], force_ref: &[70.0],
 ///                       max_command: &[100.0], max_rate: &[1e4] };
-/// let out = sweep_step(&StepScenario::seed1(), &runs, SweepOptions::default(), &SweepControl::new()).unwrap();
+/// let out = sweep_step(&StepScenario::riko106(), &runs, SweepOptions::default(), &SweepControl::new()).unwrap();
 /// assert_eq!((out.runs, out.samples), (3, 300));
 /// // The first tick sees no force yet; the plant answers one tick later.
 /// assert_eq!(out.force[0], 0.0);

@@ -103,8 +103,8 @@ fn nearest_contour_gain(num: &[f64], den: &[f64], zeta: f64, k: f64) -> (f64, C6
         .expect("no gain on the constant-ζ contour")
 }
 
-fn seed1_loop() -> ForceLoop {
-    ForceLoop::new(TfPlant::seed1().tf(), K_SE, XI).unwrap()
+fn nemec1994_loop() -> ForceLoop {
+    ForceLoop::new(TfPlant::riko106().tf(), K_SE, XI).unwrap()
 }
 
 // ---------------------------------------------------------------------------
@@ -253,7 +253,7 @@ fn first_order_loop_critical_gain_is_the_closed_form() {
 
 #[test]
 fn search_errors_name_the_field() {
-    let lp = seed1_loop();
+    let lp = nemec1994_loop();
     let e = lp.critical_gain(&GainSearch { lo: 0.0, ..GainSearch::default() }).unwrap_err();
     assert!(matches!(e, DesignError::Config(c) if c.field == "lo" && c.rule == Rule::Positive));
     let e = lp.critical_gain(&GainSearch { hi: 1e-12, ..GainSearch::default() }).unwrap_err();
@@ -263,7 +263,7 @@ fn search_errors_name_the_field() {
     assert!(matches!(e, DesignError::NotInRange { what: "instability", .. }));
     let e = lp.gain_for_damping(1.5, &GainSearch::default()).unwrap_err();
     assert!(matches!(e, DesignError::Config(c) if c.field == "zeta" && c.value == 1.5));
-    let e = ForceLoop::new(TfPlant::seed1().tf(), -1.0, XI).unwrap_err();
+    let e = ForceLoop::new(TfPlant::riko106().tf(), -1.0, XI).unwrap_err();
     assert_eq!((e.block, e.field, e.value), ("ForceLoop", "k_se", -1.0));
 }
 
@@ -271,16 +271,16 @@ fn search_errors_name_the_field() {
 // Nemec & Zlajpah 1994, printed G(z).
 
 #[test]
-fn seed1_printed_g_critical_gain_agrees_with_jury_and_the_z_minus_one_closed_form() {
-    let lp = seed1_loop();
+fn nemec1994_printed_g_critical_gain_agrees_with_jury_and_the_z_minus_one_closed_form() {
+    let lp = nemec1994_loop();
     let k = lp.critical_gain(&GainSearch::default()).unwrap();
-    let g = TfPlant::seed1().tf();
+    let g = TfPlant::riko106().tf();
     let jury = jury_critical_gain(&g.num, &g.den, 1e-3, 1.0);
     assert!((k - jury).abs() < 1e-8 * jury, "eigenvalues {k} vs Jury {jury}");
     // The crossing is at z = −1: P(−1) = A(−1) + K B(−1) = 0 gives K in
     // closed form from the printed coefficients.
     let alt = |c: &[f64]| c.iter().enumerate().map(|(i, &v)| if i % 2 == 0 { v } else { -v }).sum::<f64>();
-    let (num, den) = (&forcectl_sim::plant::SEED1_G_NUM, &forcectl_sim::plant::SEED1_G_DEN);
+    let (num, den) = (&forcectl_sim::plant::RIKO106_G_NUM, &forcectl_sim::plant::RIKO106_G_DEN);
     let k_closed = -(2.0 * alt(den)) / (K_SE * (1.0 + XI) * alt(num));
     assert!((k - k_closed).abs() < 1e-8 * k_closed, "{k} vs {k_closed}");
     let top = lp.poles(k).unwrap()[0];
@@ -291,11 +291,11 @@ fn seed1_printed_g_critical_gain_agrees_with_jury_and_the_z_minus_one_closed_for
 }
 
 #[test]
-fn seed1_printed_g_zeta_half_gain_agrees_with_the_constant_zeta_contour() {
-    let lp = seed1_loop();
+fn nemec1994_printed_g_zeta_half_gain_agrees_with_the_constant_zeta_contour() {
+    let lp = nemec1994_loop();
     let s = GainSearch::default();
     let kz = lp.gain_for_damping(0.5, &s).unwrap();
-    let g = TfPlant::seed1().tf();
+    let g = TfPlant::riko106().tf();
     let (k_contour, z) = nearest_contour_gain(&g.num, &g.den, 0.5, kz);
     assert!((kz - k_contour).abs() < 1e-7 * kz, "search {kz} vs contour {k_contour}");
     // The contour's pole is the dominant pair found by the search.
@@ -318,7 +318,7 @@ fn seed1_printed_g_zeta_half_gain_agrees_with_the_constant_zeta_contour() {
 
 #[test]
 fn root_locus_radius_grows_through_one_at_the_critical_gain() {
-    let lp = seed1_loop();
+    let lp = nemec1994_loop();
     let kc = lp.critical_gain(&GainSearch::default()).unwrap();
     let locus = lp.root_locus(&[0.5 * kc, 0.999 * kc, 1.001 * kc, 2.0 * kc]).unwrap();
     let r: Vec<f64> = locus.iter().map(|p| p.poles[0].norm()).collect();
@@ -334,8 +334,8 @@ fn root_locus_radius_grows_through_one_at_the_critical_gain() {
 fn joint_loop_tf_step_response_matches_direct_simulation_of_the_state_space() {
     // Free joint (no contact), no delay: the ZOH transfer function driven by
     // a unit step equals the discrete state space driven by the same step.
-    let p = JointParams { k_ff: 0.0, ..JointParams::seed1() };
-    let path = ForcePath { delay_ns: 0, contact_stiffness: 0.0, ..ForcePath::seed1() };
+    let p = JointParams { k_ff: 0.0, ..JointParams::riko106() };
+    let path = ForcePath { delay_ns: 0, contact_stiffness: 0.0, ..ForcePath::riko106() };
     let tf = joint_loop_tf(&p, &path).unwrap();
     assert_eq!(tf.den.len(), 5);
     assert!((tf.dc_gain() - 1.0).abs() < 1e-9, "G1(0) = 1 and the filter's DC gain is 1");
@@ -361,30 +361,30 @@ fn joint_loop_tf_step_response_matches_direct_simulation_of_the_state_space() {
 
 #[test]
 fn joint_loop_delay_is_validated_and_adds_poles_at_the_origin() {
-    let p = JointParams::seed1();
-    let g0 = joint_loop_tf(&p, &ForcePath { delay_ns: 0, ..ForcePath::seed1() }).unwrap();
-    let g2 = joint_loop_tf(&p, &ForcePath::seed1()).unwrap();
+    let p = JointParams::riko106();
+    let g0 = joint_loop_tf(&p, &ForcePath { delay_ns: 0, ..ForcePath::riko106() }).unwrap();
+    let g2 = joint_loop_tf(&p, &ForcePath::riko106()).unwrap();
     assert_eq!(g2.num.len(), g0.num.len() + 2);
     let z = C64::from_polar(1.0, 0.7);
     assert!((g2.eval(z) - g0.eval(z) / (z * z)).norm() < 1e-12 * g0.eval(z).norm());
 
-    let e = joint_loop_tf(&p, &ForcePath { delay_ns: 15_000_000, ..ForcePath::seed1() }).unwrap_err();
+    let e = joint_loop_tf(&p, &ForcePath { delay_ns: 15_000_000, ..ForcePath::riko106() }).unwrap_err();
     assert_eq!((e.block, e.field, e.value, e.rule), ("ForcePath", "delay_ns", 15e6, Rule::MultipleOf("period_ns")));
     let too_long = (MAX_LOOP_DELAY_SAMPLES + 1) * 10_000_000;
-    let e = joint_loop_tf(&p, &ForcePath { delay_ns: too_long, ..ForcePath::seed1() }).unwrap_err();
+    let e = joint_loop_tf(&p, &ForcePath { delay_ns: too_long, ..ForcePath::riko106() }).unwrap_err();
     assert_eq!((e.field, e.value, e.rule), ("delay_ns", too_long as f64, Rule::AtMost(5e8)));
-    let e = joint_loop_tf(&p, &ForcePath { antialias_pole: f64::NAN, ..ForcePath::seed1() }).unwrap_err();
+    let e = joint_loop_tf(&p, &ForcePath { antialias_pole: f64::NAN, ..ForcePath::riko106() }).unwrap_err();
     assert_eq!((e.field, e.rule), ("antialias_pole", Rule::Finite));
-    let e = joint_loop_tf(&JointParams { h_eff: 0.0, ..p }, &ForcePath::seed1()).unwrap_err();
+    let e = joint_loop_tf(&JointParams { h_eff: 0.0, ..p }, &ForcePath::riko106()).unwrap_err();
     assert_eq!((e.block, e.field), ("JointPlant", "h_eff"));
 }
 
 #[test]
 fn contact_spring_changes_the_joint_g_by_little() {
     // n² R s / W is ~1e-4 of G1: closing K_se around it moves G(z) by ~1e-5.
-    let p = JointParams::seed1();
-    let free = joint_loop_tf(&p, &ForcePath { contact_stiffness: 0.0, ..ForcePath::seed1() }).unwrap();
-    let contact = joint_loop_tf(&p, &ForcePath::seed1()).unwrap();
+    let p = JointParams::riko106();
+    let free = joint_loop_tf(&p, &ForcePath { contact_stiffness: 0.0, ..ForcePath::riko106() }).unwrap();
+    let contact = joint_loop_tf(&p, &ForcePath::riko106()).unwrap();
     let z = C64::from_polar(1.0, 0.3);
     let rel = (free.eval(z) - contact.eval(z)).norm() / free.eval(z).norm();
     assert!(rel > 1e-7 && rel < 1e-3, "relative change {rel}");
@@ -395,7 +395,7 @@ fn contact_spring_changes_the_joint_g_by_little() {
 /// checked against Jury and the ζ contour.
 #[test]
 fn joint_model_design_numbers_agree_with_independent_checks() {
-    let seed = JointParams::seed1();
+    let seed = JointParams::riko106();
     let cases = [
         ("K_ff = 15900 (table)", seed.k_ff),
         ("K_ff = K_t/n (ideal)", seed.ideal_feedforward()),
@@ -406,7 +406,7 @@ fn joint_model_design_numbers_agree_with_independent_checks() {
     // crossings searched.
     let s = GainSearch { lo: 1e-9, hi: 1.0, points: 600, rel_tol: 1e-10 };
     for (name, k_ff) in cases {
-        let g = joint_loop_tf(&JointParams { k_ff, ..seed }, &ForcePath::seed1()).unwrap();
+        let g = joint_loop_tf(&JointParams { k_ff, ..seed }, &ForcePath::riko106()).unwrap();
         let lp = ForceLoop::new(g.clone(), K_SE, XI).unwrap();
         let kc = lp.critical_gain(&s).unwrap();
         let jury = jury_critical_gain(&g.num, &g.den, kc * 0.5, kc * 2.0);
@@ -430,7 +430,7 @@ fn joint_model_design_numbers_agree_with_independent_checks() {
 #[test]
 fn gain_margin_of_the_1994_loop_is_finite_and_at_z_minus_1() {
     use forcectl_sim::design::{C64, GainSearch, poly_eval_ascending};
-    let g = forcectl_sim::plant::TfPlant::seed1().tf();
+    let g = forcectl_sim::plant::TfPlant::riko106().tf();
     let lp = forcectl_sim::design::ForceLoop::new(g.clone(), 350.0, 0.997).unwrap();
     let m = lp.margins(0.06, &GainSearch::default()).unwrap();
     let minus1 = C64::new(-1.0, 0.0);

@@ -84,9 +84,9 @@ fn nearest(z: C64, set: &[C64]) -> f64 {
 /// resolve.
 #[test]
 fn printed_g_at_350_n_per_rad() {
-    let truth = ForceLoop::new(TfPlant::seed1().tf(), 350.0, XI).unwrap();
+    let truth = ForceLoop::new(TfPlant::riko106().tf(), 350.0, XI).unwrap();
     let k_true = truth.critical_gain(&GainSearch::default()).unwrap();
-    let true_poles = TfPlant::seed1().tf().poles().unwrap();
+    let true_poles = TfPlant::riko106().tf().poles().unwrap();
     for seed in [1, 2, 3] {
         let id = run(&Excitation::printed(seed));
         let m = &id.model;
@@ -159,7 +159,7 @@ fn identify_design_and_run_again() {
                 xi,
                 force_ref: 30.0,
                 duration_ns: 30_000_000_000,
-                ..StepScenario::seed1()
+                ..StepScenario::riko106()
             };
             run_step(&sc).unwrap().metrics
         };

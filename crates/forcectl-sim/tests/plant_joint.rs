@@ -35,7 +35,7 @@ fn plant(params: JointParams, position_loop: PositionLoop) -> JointPlant {
 
 #[test]
 fn state_space_transfer_functions_are_eq_6_to_8() {
-    for params in [JointParams::seed1(), JointParams { k_ff: 0.0, ..JointParams::seed1() }] {
+    for params in [JointParams::riko106(), JointParams { k_ff: 0.0, ..JointParams::riko106() }] {
         let ss = params.position_loop_ss();
         for w_rad in [0.01, 0.3, 1.0, 5.0, 20.0, 100.0, 626.0, 3000.0, 2e4, 1e5] {
             let s = C64::new(0.0, w_rad);
@@ -52,11 +52,11 @@ fn state_space_transfer_functions_are_eq_6_to_8() {
 }
 
 #[test]
-fn seed1_feedforward_makes_g1_far_from_one() {
+fn nemec1994_feedforward_makes_g1_far_from_one() {
     // The documented inconsistency: with K_ff = 15900, G1 ≈ 1 + 11.2 s, so
     // |G1(j·100)| ≈ 1120, while the ideal feed-forward K_t/n keeps G1 within
     // 1 % of 1 up to 100 rad/s.
-    let p = JointParams::seed1();
+    let p = JointParams::riko106();
     let g = g1(&p, C64::new(0.0, 100.0)).norm();
     assert!(g > 1000.0 && g < 1250.0, "{g}");
     let ideal = JointParams { k_ff: p.ideal_feedforward(), ..p };
@@ -70,7 +70,7 @@ fn seed1_feedforward_makes_g1_far_from_one() {
 fn steady_state_under_a_constant_force_is_g1_0_qd_plus_g2_0_f() {
     // G1(0) = 1, G2(0) = 0: q → q_d; the velocity integrator takes the load,
     // z → −n R f / (K_i K_vi).
-    let p = JointParams::seed1();
+    let p = JointParams::riko106();
     let (qd, f) = (2e-3, -7.0);
     for mode in [PositionLoop::Analog, PositionLoop::Sampled] {
         let mut j = plant(p, mode);
@@ -93,7 +93,7 @@ fn steady_state_under_a_constant_force_is_g1_0_qd_plus_g2_0_f() {
 
 #[test]
 fn reset_puts_the_joint_at_rest() {
-    let mut j = plant(JointParams::seed1(), PositionLoop::Analog);
+    let mut j = plant(JointParams::riko106(), PositionLoop::Analog);
     j.reset(0.3, -20.0);
     for _ in 0..1000 {
         j.step(-20.0);
@@ -140,7 +140,7 @@ fn axis_cpu_position_loop_stays_stable_and_close_to_the_analog_one() {
     // ≈ 628 rad/s bandwidth (ωT ≈ 1): during the move the two differ by the
     // hold's half-period lag times the joint speed, a few % of the peak, and
     // both end at the target (checked inside).
-    let p = JointParams::seed1();
+    let p = JointParams::riko106();
     let e = sampled_vs_analog(p);
     assert!(e < 0.05, "Nemec & Zlajpah 1994 parameters: relative difference {e}");
     let e = sampled_vs_analog(JointParams { k_ff: p.ideal_feedforward(), ..p });
@@ -151,7 +151,7 @@ fn axis_cpu_position_loop_stays_stable_and_close_to_the_analog_one() {
 fn axis_cpu_position_step_converges() {
     // A 1 mrad step without feed-forward under the 1.6 ms loop: bounded and
     // settled to 1e-5 of the step after 2 s.
-    let mut j = plant(JointParams::seed1(), PositionLoop::Sampled);
+    let mut j = plant(JointParams::riko106(), PositionLoop::Sampled);
     let mut peak = 0.0f64;
     for k in 0..20_000 {
         if k % 16 == 0 {
@@ -172,7 +172,7 @@ fn axis_cpu_position_step_converges() {
 /// transfer function of the design module (no contact, no delay); relative
 /// to the response's peak.
 fn sim_vs_design(params: JointParams, step_ns: u64) -> f64 {
-    let path = ForcePath { delay_ns: 0, contact_stiffness: 0.0, ..ForcePath::seed1() };
+    let path = ForcePath { delay_ns: 0, contact_stiffness: 0.0, ..ForcePath::riko106() };
     let mut g = TfPlant::from_tf(&joint_loop_tf(&params, &path).unwrap()).unwrap();
     let mut j = JointPlant::new(JointPlantConfig { params, step_ns, position_loop: PositionLoop::Analog }).unwrap();
     let mut aa = AntiAlias::new(50.0, step_ns).unwrap();
@@ -196,30 +196,31 @@ fn sim_vs_design(params: JointParams, step_ns: u64) -> f64 {
 fn simulation_sampled_at_ts_matches_the_design_model() {
     // The joint itself is integrated exactly; the only error is the filter's
     // first-order hold, ~h² q̈ for a smooth q: 1e-5 of the peak.
-    let e = sim_vs_design(JointParams { k_ff: 0.0, ..JointParams::seed1() }, STEP_NS);
+    let e = sim_vs_design(JointParams { k_ff: 0.0, ..JointParams::riko106() }, STEP_NS);
     assert!(e < 1e-5, "without feed-forward: {e}");
     // With the table's feed-forward every command jump kicks the motor speed
     // by β Δq_d, which decays in 57 µs (the −17 545 rad/s pole), inside one
     // fine step: q has a corner there, the hold is first order in h (≈ 1 %
     // at 100 µs) and shrinks with the step.
-    let coarse = sim_vs_design(JointParams::seed1(), STEP_NS);
-    let fine = sim_vs_design(JointParams::seed1(), 20_000);
+    let coarse = sim_vs_design(JointParams::riko106(), STEP_NS);
+    let fine = sim_vs_design(JointParams::riko106(), 20_000);
     assert!(coarse < 0.02, "Nemec & Zlajpah 1994, 100 µs: {coarse}");
     assert!(fine < coarse / 3.0, "Nemec & Zlajpah 1994, 20 µs: {fine} (100 µs: {coarse})");
 }
 
 #[test]
 fn bad_joint_configurations_are_refused() {
-    let cfg = JointPlantConfig { params: JointParams::seed1(), step_ns: STEP_NS, position_loop: PositionLoop::Analog };
+    let cfg =
+        JointPlantConfig { params: JointParams::riko106(), step_ns: STEP_NS, position_loop: PositionLoop::Analog };
     let e = JointPlant::new(JointPlantConfig { step_ns: 0, ..cfg }).unwrap_err();
     assert_eq!((e.block, e.field, e.value, e.rule), ("JointPlant", "step_ns", 0.0, Rule::Positive));
-    let e = JointPlant::new(JointPlantConfig { params: JointParams { r: -0.91, ..JointParams::seed1() }, ..cfg })
+    let e = JointPlant::new(JointPlantConfig { params: JointParams { r: -0.91, ..JointParams::riko106() }, ..cfg })
         .unwrap_err();
     assert_eq!((e.field, e.value, e.rule), ("r", -0.91, Rule::Positive));
-    let e = JointPlant::new(JointPlantConfig { params: JointParams { n: f64::NAN, ..JointParams::seed1() }, ..cfg })
+    let e = JointPlant::new(JointPlantConfig { params: JointParams { n: f64::NAN, ..JointParams::riko106() }, ..cfg })
         .unwrap_err();
     assert_eq!((e.field, e.rule), ("n", Rule::Finite));
-    let e = JointPlant::new(JointPlantConfig { params: JointParams { k_ff: -1.0, ..JointParams::seed1() }, ..cfg })
+    let e = JointPlant::new(JointPlantConfig { params: JointParams { k_ff: -1.0, ..JointParams::riko106() }, ..cfg })
         .unwrap_err();
     assert_eq!((e.field, e.rule), ("k_ff", Rule::NonNegative));
 }

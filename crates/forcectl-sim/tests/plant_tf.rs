@@ -2,7 +2,7 @@
 //! Nemec & Zlajpah 1994 default, validation.
 
 use forcectl::Rule;
-use forcectl_sim::plant::{SEED1_G_DEN, SEED1_G_NUM, TfPlant};
+use forcectl_sim::plant::{RIKO106_G_DEN, RIKO106_G_NUM, TfPlant};
 
 /// `a0 y(k) = Σ b_i u(k−i) − Σ_{i≥1} a_i y(k−i)`, evaluated from the full
 /// input and output histories.
@@ -42,10 +42,10 @@ fn varied_input(n: usize) -> Vec<f64> {
 }
 
 #[test]
-fn seed1_g_matches_the_difference_equation_over_10000_steps() {
+fn nemec1994_g_matches_the_difference_equation_over_10000_steps() {
     let u = varied_input(10_000);
-    let want = difference_equation(&SEED1_G_NUM, &SEED1_G_DEN, &u);
-    let mut g = TfPlant::seed1();
+    let want = difference_equation(&RIKO106_G_NUM, &RIKO106_G_DEN, &u);
+    let mut g = TfPlant::riko106();
     for (k, (&uk, &wk)) in u.iter().zip(&want).enumerate() {
         let y = g.step(uk);
         assert!((y - wk).abs() <= 1e-12 * wk.abs().max(1.0), "k = {k}: {y} vs {wk}");
@@ -68,8 +68,8 @@ fn unnormalised_biproper_tf_matches_the_difference_equation() {
 }
 
 #[test]
-fn seed1_g_has_one_sample_of_delay_and_the_printed_dc_gain() {
-    let mut g = TfPlant::seed1();
+fn nemec1994_g_has_one_sample_of_delay_and_the_printed_dc_gain() {
+    let mut g = TfPlant::riko106();
     assert!(g.is_strictly_proper());
     assert_eq!(g.period_ns(), 10_000_000);
     assert_eq!(g.output(), 0.0);
@@ -86,7 +86,7 @@ fn seed1_g_has_one_sample_of_delay_and_the_printed_dc_gain() {
 
 #[test]
 fn reset_steady_is_a_fixed_point() {
-    let mut g = TfPlant::seed1();
+    let mut g = TfPlant::riko106();
     g.reset_steady(2.0);
     let y0 = g.last_output();
     for _ in 0..50 {

@@ -8,25 +8,25 @@ use std::sync::OnceLock;
 
 use forcectl_sim::scenario::stiffness::XI;
 use forcectl_sim::scenario::{
-    ADAPTIVE_COLUMNS, AdaptiveScenario, ChangeMode, Experiment, GainMode, ReferenceStep, Seed1Plant, StepPlant,
+    ADAPTIVE_COLUMNS, AdaptiveScenario, ChangeMode, Experiment, GainMode, ReferenceStep, Riko106Plant, StepPlant,
     StepScenario, StiffnessChange, run_adaptive, run_step,
 };
 
 const S: u64 = 1_000_000_000;
 
 /// The experiments' design on each plant, computed once (two gain searches).
-fn experiment(plant: Seed1Plant) -> &'static Experiment {
+fn experiment(plant: Riko106Plant) -> &'static Experiment {
     static EX: OnceLock<[Experiment; 2]> = OnceLock::new();
-    let ex = EX.get_or_init(|| Seed1Plant::ALL.map(|p| Experiment::new(p, XI).unwrap()));
+    let ex = EX.get_or_init(|| Riko106Plant::ALL.map(|p| Experiment::new(p, XI).unwrap()));
     &ex[plant as usize]
 }
 
-fn protocol(plant: Seed1Plant, mode: GainMode, factor: f64, test: bool) -> AdaptiveScenario {
+fn protocol(plant: Riko106Plant, mode: GainMode, factor: f64, test: bool) -> AdaptiveScenario {
     experiment(plant).scenario(mode, factor, test)
 }
 
 /// A plain step: 0 → 70 N at t = 0, no change, on `plant`.
-fn plain(plant: Seed1Plant, mode: GainMode, seconds: u64) -> AdaptiveScenario {
+fn plain(plant: Riko106Plant, mode: GainMode, seconds: u64) -> AdaptiveScenario {
     let mut sc = protocol(plant, mode, 1.0, false);
     sc.reference = vec![ReferenceStep { at_ns: 0, force: 70.0 }];
     sc.change = None;
@@ -39,7 +39,7 @@ fn fixed_gain_through_the_controller_is_the_bare_law() {
     // The composed controller (conditioning, FSEL routing, law, eq. 1,
     // guard) with everything out of the way is eq. 9 alone: the same force
     // sequence as the bare-law step scenario, which is written separately.
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let sc = plain(plant, GainMode::Fixed, 1);
         let r = run_adaptive(&sc).unwrap();
         let bare = run_step(&StepScenario {
@@ -50,7 +50,7 @@ fn fixed_gain_through_the_controller_is_the_bare_law() {
             duration_ns: S,
             max_command: 1e3,
             max_rate: 1e5,
-            ..StepScenario::seed1()
+            ..StepScenario::riko106()
         })
         .unwrap();
         let (a, b) = (r.column("force_n"), bare.trace.column("force_n").unwrap());
@@ -70,7 +70,7 @@ fn the_estimator_stays_on_an_exact_regression() {
     // On the printed G(z) the force is K_se y exactly while in contact and
     // the estimator sees y itself: dF_f = 350 dy_f holds to rounding, every
     // prediction error is ~0, and the estimate and the gain do not move.
-    let sc = plain(Seed1Plant::Printed, GainMode::Adaptive, 1);
+    let sc = plain(Riko106Plant::Printed, GainMode::Adaptive, 1);
     let r = run_adaptive(&sc).unwrap();
     assert_eq!(r.trace.names().collect::<Vec<_>>(), ADAPTIVE_COLUMNS);
     let updates = r.column("updating").iter().filter(|&&u| u > 0.5).count();
@@ -84,7 +84,7 @@ fn the_estimator_stays_on_an_exact_regression() {
 /// The printed-G(z) run held at 60 N with a change by `factor` at 2 s in
 /// `mode`, and without a change: the force samples.
 fn held(factor: f64, mode: ChangeMode) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let mut sc = protocol(Seed1Plant::Printed, GainMode::Fixed, factor, false);
+    let mut sc = protocol(Riko106Plant::Printed, GainMode::Fixed, factor, false);
     sc.reference.truncate(1);
     sc.duration_ns = 2 * S + 50_000_000;
     sc.change = Some(StiffnessChange { at_ns: 2 * S, factor, mode });
@@ -124,7 +124,7 @@ fn loss_accounting_follows_the_contact_flag() {
     // The fixed gain after a fourfold rise bounces on the printed G(z),
     // whose contact is evaluated once per main tick: the losses counted at
     // the plant steps are the falling edges of the trace's contact flag.
-    let r = run_adaptive(&protocol(Seed1Plant::Printed, GainMode::Fixed, 4.0, false)).unwrap();
+    let r = run_adaptive(&protocol(Riko106Plant::Printed, GainMode::Fixed, 4.0, false)).unwrap();
     let flags = r.column("contact").iter().map(|&c| c > 0.5);
     assert_eq!(r.contact_losses(), forcectl_sim::metrics::contact_losses(flags));
     assert!(r.contact_losses() > 50);
@@ -136,8 +136,8 @@ fn loss_accounting_follows_the_contact_flag() {
 fn the_design_is_the_root_locus_one() {
     // K_f makes the dominant pair's damping 0.5 on the nominal loop;
     // K_0 = K_f · 350.
-    let d = experiment(Seed1Plant::Printed).design;
-    let lp = forcectl_sim::design::ForceLoop::new(TfPlant::seed1().tf(), 350.0, XI).unwrap();
+    let d = experiment(Riko106Plant::Printed).design;
+    let lp = forcectl_sim::design::ForceLoop::new(TfPlant::riko106().tf(), 350.0, XI).unwrap();
     assert!((lp.dominant_damping(d.gain).unwrap() - 0.5).abs() < 1e-6);
     assert!((d.k0() - 350.0 * d.gain).abs() < 1e-12);
     assert!(d.gain < d.critical_gain);
@@ -145,7 +145,7 @@ fn the_design_is_the_root_locus_one() {
 
 #[test]
 fn bad_scenarios_are_refused() {
-    let base = plain(Seed1Plant::Printed, GainMode::Adaptive, 1);
+    let base = plain(Riko106Plant::Printed, GainMode::Adaptive, 1);
     let e = run_adaptive(&AdaptiveScenario { duration_ns: 1_000_000, ..base.clone() }).unwrap_err();
     assert_eq!((e.block, e.field, e.rule), ("AdaptiveScenario", "duration_ns", Rule::AtLeast(1e7)));
     let mut sc = base.clone();

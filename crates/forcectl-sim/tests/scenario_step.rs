@@ -4,14 +4,14 @@
 
 use forcectl::Rule;
 use forcectl_sim::design::{ForceLoop, ForcePath, GainSearch, joint_loop_tf};
-use forcectl_sim::plant::{JointParams, SEED1_G_DEN, SEED1_G_NUM, TfPlant};
+use forcectl_sim::plant::{JointParams, RIKO106_G_DEN, RIKO106_G_NUM, TfPlant};
 use forcectl_sim::scenario::{STEP_COLUMNS, SplitJoint, StepPlant, StepScenario, run_step};
 
 const K_SE: f64 = 350.0;
 const XI: f64 = 0.997;
 
 fn critical_gain_printed() -> f64 {
-    ForceLoop::new(TfPlant::seed1().tf(), K_SE, XI).unwrap().critical_gain(&GainSearch::default()).unwrap()
+    ForceLoop::new(TfPlant::riko106().tf(), K_SE, XI).unwrap().critical_gain(&GainSearch::default()).unwrap()
 }
 
 /// The loop written out independently: `q_d(k) = q_d(k−1) + K_f (e(k) − ξ e(k−1))`,
@@ -20,9 +20,9 @@ fn linear_loop(k_f: f64, f_d: f64, n: usize) -> Vec<f64> {
     let (mut y, mut u, mut e) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for k in 0..n {
         let mut acc = 0.0;
-        for i in 1..SEED1_G_NUM.len() {
+        for i in 1..RIKO106_G_NUM.len() {
             if k >= i {
-                acc += SEED1_G_NUM[i] * u[k - i] - SEED1_G_DEN[i] * y[k - i];
+                acc += RIKO106_G_NUM[i] * u[k - i] - RIKO106_G_DEN[i] * y[k - i];
             }
         }
         y[k] = acc;
@@ -33,8 +33,8 @@ fn linear_loop(k_f: f64, f_d: f64, n: usize) -> Vec<f64> {
 }
 
 #[test]
-fn seed1_design_point_matches_the_closed_loop_difference_equation() {
-    let sc = StepScenario { duration_ns: 40_000_000_000, ..StepScenario::seed1() };
+fn riko106_design_point_matches_the_closed_loop_difference_equation() {
+    let sc = StepScenario { duration_ns: 40_000_000_000, ..StepScenario::riko106() };
     let r = run_step(&sc).unwrap();
     assert_eq!(r.trace.names().collect::<Vec<_>>(), STEP_COLUMNS);
     assert_eq!(r.trace.len(), 4000);
@@ -51,7 +51,7 @@ fn seed1_design_point_matches_the_closed_loop_difference_equation() {
     // sample is only K_f (1 − ξ): the loop's slowest pole sits next to the
     // PI zero, p ≈ 0.9985, and after the fast transient the force error
     // decays as p^k (τ ≈ 6.8 s). Check that rate against the design's pole.
-    let lp = ForceLoop::new(TfPlant::seed1().tf(), K_SE, XI).unwrap();
+    let lp = ForceLoop::new(TfPlant::riko106().tf(), K_SE, XI).unwrap();
     let p = lp.poles(0.06).unwrap().into_iter().map(|z| z.re).fold(0.0, f64::max);
     assert!(p > 0.998 && p < 0.999, "slowest pole {p}");
     let (e1, e2) = (70.0 - f[1000], 70.0 - f[2000]);
@@ -71,7 +71,7 @@ fn seed1_design_point_matches_the_closed_loop_difference_equation() {
 fn just_below_the_critical_gain_stays_bounded_and_above_it_bounces() {
     let kc = critical_gain_printed();
     let run =
-        |k: f64| run_step(&StepScenario { gain: k, duration_ns: 4_000_000_000, ..StepScenario::seed1() }).unwrap();
+        |k: f64| run_step(&StepScenario { gain: k, duration_ns: 4_000_000_000, ..StepScenario::riko106() }).unwrap();
     // The oscillation is at z = −1 (20 ms period): compare its amplitude
     // (half the peak-to-peak force) over the first and the last second.
     let amplitude = |f: &[f64], from: usize, to: usize| {
@@ -99,11 +99,11 @@ fn just_below_the_critical_gain_stays_bounded_and_above_it_bounces() {
 
 fn joint_scenario(params: JointParams, gain: f64, duration_ns: u64) -> StepScenario {
     StepScenario {
-        plant: StepPlant::Joint(SplitJoint { params, ..SplitJoint::seed1() }),
+        plant: StepPlant::Joint(SplitJoint { params, ..SplitJoint::riko106() }),
         gain,
         duration_ns,
         force_ref: 10.0,
-        ..StepScenario::seed1()
+        ..StepScenario::riko106()
     }
 }
 
@@ -117,8 +117,8 @@ fn joint_under_split_timing_follows_the_design_model() {
     // 0.1 % after 0.5 s, at half the design's critical gain, where neither
     // loses contact; at twice the critical gain the split-timing joint
     // bounces.
-    let p = JointParams { k_ff: JointParams::seed1().ideal_feedforward(), ..JointParams::seed1() };
-    let g = joint_loop_tf(&p, &ForcePath::seed1()).unwrap();
+    let p = JointParams { k_ff: JointParams::riko106().ideal_feedforward(), ..JointParams::riko106() };
+    let g = joint_loop_tf(&p, &ForcePath::riko106()).unwrap();
     let kc = ForceLoop::new(g.clone(), K_SE, XI).unwrap().critical_gain(&GainSearch::default()).unwrap();
     let split = run_step(&joint_scenario(p, 0.5 * kc, 3_000_000_000)).unwrap();
     let model = run_step(&StepScenario {
@@ -146,26 +146,26 @@ fn joint_under_split_timing_follows_the_design_model() {
 fn joint_with_the_tables_feedforward_bounces_at_the_papers_gain() {
     // With K_ff = 15900 the joint model's loop is unstable above ~6e-6 rad/N:
     // at the paper's 0.06 rad/N it bounces at once.
-    let r = run_step(&joint_scenario(JointParams::seed1(), 0.06, 500_000_000)).unwrap();
+    let r = run_step(&joint_scenario(JointParams::riko106(), 0.06, 500_000_000)).unwrap();
     assert!(r.contact_losses > 0);
 }
 
 #[test]
 fn bad_scenarios_are_refused() {
-    let e = run_step(&StepScenario { stiffness: 0.0, ..StepScenario::seed1() }).unwrap_err();
+    let e = run_step(&StepScenario { stiffness: 0.0, ..StepScenario::riko106() }).unwrap_err();
     assert_eq!((e.block, e.field, e.value, e.rule), ("StepScenario", "stiffness", 0.0, Rule::Positive));
-    let e = run_step(&StepScenario { band: 1.0, ..StepScenario::seed1() }).unwrap_err();
+    let e = run_step(&StepScenario { band: 1.0, ..StepScenario::riko106() }).unwrap_err();
     assert_eq!((e.field, e.value), ("band", 1.0));
-    let e = run_step(&StepScenario { duration_ns: 5_000_000, ..StepScenario::seed1() }).unwrap_err();
+    let e = run_step(&StepScenario { duration_ns: 5_000_000, ..StepScenario::riko106() }).unwrap_err();
     assert_eq!((e.field, e.value, e.rule), ("duration_ns", 5e6, Rule::AtLeast(1e7)));
-    let e = run_step(&StepScenario { gain: -0.06, ..StepScenario::seed1() }).unwrap_err();
+    let e = run_step(&StepScenario { gain: -0.06, ..StepScenario::riko106() }).unwrap_err();
     assert_eq!((e.block, e.field, e.value), ("IncrementalPi", "gain", -0.06));
     let biproper = TfPlant::new(&[0.1, 0.2], &[1.0, -0.5], 10_000_000).unwrap();
-    let e = run_step(&StepScenario { plant: StepPlant::Tf(biproper), ..StepScenario::seed1() }).unwrap_err();
+    let e = run_step(&StepScenario { plant: StepPlant::Tf(biproper), ..StepScenario::riko106() }).unwrap_err();
     assert_eq!((e.field, e.axis, e.value), ("plant.num", Some(0), 0.1));
     let e = run_step(&StepScenario {
-        plant: StepPlant::Joint(SplitJoint { plant_step_ns: 300_000, ..SplitJoint::seed1() }),
-        ..StepScenario::seed1()
+        plant: StepPlant::Joint(SplitJoint { plant_step_ns: 300_000, ..SplitJoint::riko106() }),
+        ..StepScenario::riko106()
     })
     .unwrap_err();
     assert_eq!((e.block, e.field, e.rule), ("Scheduler", "axis_period_ns", Rule::MultipleOf("plant_step_ns")));

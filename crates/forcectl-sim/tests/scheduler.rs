@@ -7,7 +7,7 @@ use forcectl_sim::scheduler::{Scheduler, SchedulerConfig};
 #[test]
 fn ten_hours_of_ticks_are_exact() {
     const END: u64 = 10 * 3600 * 1_000_000_000;
-    let cfg = SchedulerConfig::seed1();
+    let cfg = SchedulerConfig::riko106();
     let (mut main, mut axis, mut both, mut plant) = (0u64, 0u64, 0u64, 0u64);
     let (mut last_main, mut last_axis) = (None, None);
     let mut prev = None;
@@ -46,7 +46,7 @@ fn ticks_over_one_common_period_in_order() {
     // Over 80 ms (twice the common period of 1.6 ms and 10 ms, 40 ms): 51 axis ticks
     // (0 … 80 ms), 9 main ticks, three shared instants (0, 40 and 80 ms).
     let ticks: Vec<_> =
-        Scheduler::new(SchedulerConfig::seed1()).unwrap().take_while(|t| t.time_ns <= 80_000_000).collect();
+        Scheduler::new(SchedulerConfig::riko106()).unwrap().take_while(|t| t.time_ns <= 80_000_000).collect();
     assert_eq!(ticks.iter().filter(|t| t.axis).count(), 51);
     assert_eq!(ticks.iter().filter(|t| t.main).count(), 9);
     let times: Vec<u64> = ticks.iter().map(|t| t.time_ns / 100_000).take(10).collect();
@@ -68,7 +68,7 @@ fn ticks_over_one_common_period_in_order() {
 fn order_inside_an_instant_is_main_axis_plant() {
     // A log written by the three "processes" of a simulation loop.
     let mut log = Vec::new();
-    for t in Scheduler::new(SchedulerConfig::seed1()).unwrap().take_while(|t| t.time_ns <= 80_000_000) {
+    for t in Scheduler::new(SchedulerConfig::riko106()).unwrap().take_while(|t| t.time_ns <= 80_000_000) {
         if t.main {
             log.push(("main", t.time_ns));
         }

@@ -2,7 +2,7 @@
 //! field and the value of every other.
 
 use forcectl::Rule;
-use forcectl_sim::scenario::seed2::Stroke;
+use forcectl_sim::scenario::ur3::Stroke;
 use proptest::prelude::*;
 
 #[test]

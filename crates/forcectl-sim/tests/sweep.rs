@@ -108,7 +108,7 @@ fn every_run_equals_run_step_bit_for_bit_with_a_padded_last_batch() {
     // the critical 0.2244 × 350) bounce off the surface and hit the limits.
     let n = 2 * LANES + 5;
     let grid = Grid::new(n);
-    let base = StepScenario { duration_ns: 2_000_000_000, ..StepScenario::seed1() };
+    let base = StepScenario { duration_ns: 2_000_000_000, ..StepScenario::riko106() };
     assert_matches_single_runs(&base, &grid, 2);
     let out = sweep_step(&base, &grid.runs(), SweepOptions::default(), &SweepControl::new()).unwrap();
     assert!(out.metrics.iter().any(|m| m.contact_losses > 0), "the grid should contain bouncing runs");
@@ -118,7 +118,7 @@ fn every_run_equals_run_step_bit_for_bit_with_a_padded_last_batch() {
 #[test]
 fn one_thread_and_two_threads_give_the_same_results() {
     let grid = Grid::new(3 * LANES);
-    let base = StepScenario { duration_ns: 1_000_000_000, ..StepScenario::seed1() };
+    let base = StepScenario { duration_ns: 1_000_000_000, ..StepScenario::riko106() };
     let run = |threads| {
         sweep_step(&base, &grid.runs(), SweepOptions { threads, ..Default::default() }, &SweepControl::new()).unwrap()
     };
@@ -132,9 +132,9 @@ fn another_plant_order_and_a_plant_with_a_longer_delay() {
     // A second-order plant and the printed G(z) followed by one more delay
     // (order 5): the batched state update handles any order.
     let second = TfPlant::new(&[0.0, 0.05, 0.02], &[1.0, -1.2, 0.4], 10_000_000).unwrap();
-    let delayed = TfPlant::from_tf(&TfPlant::seed1().tf().delayed(1)).unwrap();
+    let delayed = TfPlant::from_tf(&TfPlant::riko106().tf().delayed(1)).unwrap();
     for plant in [second, delayed] {
-        let base = StepScenario { plant: StepPlant::Tf(plant), duration_ns: 1_000_000_000, ..StepScenario::seed1() };
+        let base = StepScenario { plant: StepPlant::Tf(plant), duration_ns: 1_000_000_000, ..StepScenario::riko106() };
         assert_matches_single_runs(&base, &Grid::new(LANES + 3), 2);
     }
 }
@@ -142,9 +142,9 @@ fn another_plant_order_and_a_plant_with_a_longer_delay() {
 #[test]
 fn joint_plant_sweeps_run_one_by_one_and_match_run_step() {
     let base = StepScenario {
-        plant: StepPlant::Joint(SplitJoint::seed1()),
+        plant: StepPlant::Joint(SplitJoint::riko106()),
         duration_ns: 200_000_000,
-        ..StepScenario::seed1()
+        ..StepScenario::riko106()
     };
     let mut grid = Grid::new(3);
     grid.gain = vec![1e-4, 5e-4, 1e-3];
@@ -154,7 +154,7 @@ fn joint_plant_sweeps_run_one_by_one_and_match_run_step() {
 #[test]
 fn traces_and_metrics_are_optional_and_agree_when_present() {
     let grid = Grid::new(LANES + 1);
-    let base = StepScenario { duration_ns: 500_000_000, ..StepScenario::seed1() };
+    let base = StepScenario { duration_ns: 500_000_000, ..StepScenario::riko106() };
     let all = sweep_step(&base, &grid.runs(), SweepOptions::default(), &SweepControl::new()).unwrap();
     let opts = SweepOptions { threads: 0, traces: false, metrics: true };
     let metrics_only = sweep_step(&base, &grid.runs(), opts, &SweepControl::new()).unwrap();
@@ -171,8 +171,8 @@ fn traces_and_metrics_are_optional_and_agree_when_present() {
 /// the `f64` traces), on the batched plant and on the joint run one by one.
 #[test]
 fn single_precision_traces_are_the_double_ones_rounded_and_keep_the_metrics() {
-    let tf = StepScenario { duration_ns: 1_000_000_000, ..StepScenario::seed1() };
-    let joint = StepScenario { plant: StepPlant::Joint(SplitJoint::seed1()), duration_ns: 100_000_000, ..tf.clone() };
+    let tf = StepScenario { duration_ns: 1_000_000_000, ..StepScenario::riko106() };
+    let joint = StepScenario { plant: StepPlant::Joint(SplitJoint::riko106()), duration_ns: 100_000_000, ..tf.clone() };
     let mut small = Grid::new(2);
     small.gain = vec![2e-4, 8e-4];
     for (base, grid) in [(tf, Grid::new(2 * LANES + 3)), (joint, small)] {
@@ -192,7 +192,7 @@ fn single_precision_traces_are_the_double_ones_rounded_and_keep_the_metrics() {
 fn a_refused_run_is_named_by_its_index_and_its_error_is_run_steps() {
     let mut grid = Grid::new(20);
     grid.gain[17] = -0.5;
-    let base = StepScenario::seed1();
+    let base = StepScenario::riko106();
     let err = sweep_step(&base, &grid.runs(), SweepOptions::default(), &SweepControl::new()).unwrap_err();
     let single = run_step(&grid.scenario(&base, 17)).unwrap_err();
     let SweepError::Config(e) = err else { panic!("{err:?}") };
@@ -214,7 +214,7 @@ fn a_refused_run_is_named_by_its_index_and_its_error_is_run_steps() {
 
 #[test]
 fn parameter_lengths_and_buffers_are_checked() {
-    let base = StepScenario::seed1();
+    let base = StepScenario::riko106();
     let gains = [0.01, 0.02, 0.03];
     let bad = StepRuns {
         gain: &gains,
@@ -245,7 +245,7 @@ fn a_cancelled_sweep_stops_and_says_how_far_it_got() {
     let grid = Grid::new(4 * LANES);
     let control = SweepControl::new();
     control.cancel();
-    let err = sweep_step(&StepScenario::seed1(), &grid.runs(), SweepOptions::default(), &control).unwrap_err();
+    let err = sweep_step(&StepScenario::riko106(), &grid.runs(), SweepOptions::default(), &control).unwrap_err();
     assert_eq!(err, SweepError::Cancelled { done: 0, runs: 4 * LANES });
 }
 
@@ -262,7 +262,7 @@ fn cancelling_from_another_thread_ends_a_long_sweep_early() {
         max_command: &[100.0],
         max_rate: &[1e4],
     };
-    let base = StepScenario { duration_ns: 100_000_000_000, ..StepScenario::seed1() };
+    let base = StepScenario { duration_ns: 100_000_000_000, ..StepScenario::riko106() };
     let control = SweepControl::new();
     let result = std::thread::scope(|s| {
         s.spawn(|| {
@@ -293,7 +293,7 @@ proptest! {
         max_rate in 0.1..1e4f64,
     ) {
         let runs = StepRuns { gain: &gain, stiffness: &[stiffness], xi: &[xi], force_ref: &[force_ref], max_command: &[max_command], max_rate: &[max_rate] };
-        let base = StepScenario { duration_ns: 300_000_000, ..StepScenario::seed1() };
+        let base = StepScenario { duration_ns: 300_000_000, ..StepScenario::riko106() };
         let out = sweep_step(&base, &runs, SweepOptions::default(), &SweepControl::new()).unwrap();
         for (i, &g) in gain.iter().enumerate() {
             let single = run_step(&StepScenario { gain: g, stiffness, xi, force_ref, max_command, max_rate, ..base.clone() }).unwrap();

@@ -197,7 +197,7 @@ fn contact_needs_a_force_strictly_above_the_threshold() {
 }
 
 #[test]
-fn default_contact_threshold_is_seed2s_one_newton() {
+fn default_contact_threshold_is_perez_ubeda2020_one_newton() {
     assert_eq!(DEFAULT_CONTACT_THRESHOLD, 1.0);
     let c = PhaseConfig::<f64>::new(0.008, 0.01, 0.01);
     assert_eq!(c.contact_threshold, 1.0);

@@ -65,7 +65,7 @@ fn measured_step_delay(cfg: AxisLinkConfig, step_tick: u64) -> u64 {
 }
 
 #[test]
-fn default_timing_is_seed_1() {
+fn default_timing_is_nemec1994() {
     let t = TimingConfig::default();
     assert_eq!(t.main_period_ns, 10 * MS);
     assert_eq!(t.axis_period_ns, 1_600_000);
@@ -552,5 +552,5 @@ fn a_bad_watchdog_is_refused_naming_field_and_value() {
     let e = TickMonitor::new(TickMonitorConfig { period_ns: 10 * MS, tolerance_ns: 10 * MS }).unwrap_err();
     assert_eq!(err(e), ("TickMonitor", "tolerance_ns", 1e7, Rule::BelowField("period_ns")));
     assert_eq!(e.to_string(), "TickMonitor: `tolerance_ns` = 10000000 must be less than `period_ns`");
-    assert!(TickMonitor::new(TickMonitorConfig::seed1(10 * MS - 1)).is_ok());
+    assert!(TickMonitor::new(TickMonitorConfig::main_10ms(10 * MS - 1)).is_ok());
 }

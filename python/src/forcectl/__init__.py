@@ -3,7 +3,7 @@
 The Python face of the Rust crates: the core's blocks (force laws, filters,
 stiffness estimation and adaptive gain), the composed controller tick and
 the task-phase machine, the simulator's plants (Pérez-Ubeda et al.'s elastic-joint UR3 among them), scenarios
-(Nemec & Zlajpah's fixed against adaptive gain, Pérez-Ubeda et al.'s experiments in :mod:`forcectl.seed2`),
+(Nemec & Zlajpah's fixed against adaptive gain, Pérez-Ubeda et al.'s experiments in :mod:`forcectl.ur3`),
 design tools and metrics, batched parameter sweeps, and the MCAP run logs.
 Every computation is the Rust one; this package converts data and draws.
 
@@ -11,7 +11,7 @@ Units: forces in N, positions in rad (a joint) or m, times in s, gains in
 the units of the law's output per newton (rad/N for Nemec & Zlajpah's joint).
 """
 
-from . import interop, log, plot, seed2, sim
+from . import interop, log, plot, ur3, sim
 from ._forcectl import (
     AdaptiveGain,
     ConfigError,
@@ -36,7 +36,7 @@ from ._forcectl import (
     contact_losses,
     joint_loop_plant,
     load_joint_params,
-    seed1_joint_params,
+    riko106_joint_params,
 )
 from ._frame import Frame, Runs
 from ._identify import IdentifiedModel, identify, read_model
@@ -85,8 +85,8 @@ __all__ = [
     "open_loop",
     "plot",
     "read_log",
-    "seed1_joint_params",
-    "seed2",
+    "riko106_joint_params",
+    "ur3",
     "sim",
     "step_metrics",
     "step_response",

@@ -52,10 +52,10 @@ __all__ = [
     "load_joint_params",
     "read_model",
     "read_log",
-    "seed1_joint_params",
-    "seed2_inner",
-    "seed2_outer",
-    "seed2_polishing",
+    "riko106_joint_params",
+    "ur3_inner",
+    "ur3_outer",
+    "ur3_polishing",
     "step_metrics_of",
     "step_response",
     "stiffness_change",
@@ -64,7 +64,7 @@ __all__ = [
 
 __version__: str
 
-#: The trace columns of a contact task (``seed2_*``'s ``columns``), in order.
+#: The trace columns of a contact task (``perez_ubeda2020_*``'s ``columns``), in order.
 TASK_COLUMNS: Tuple[str, ...]
 #: The trace columns of an adaptive run (``stiffness_change``'s ``columns``).
 ADAPTIVE_COLUMNS: Tuple[str, ...]
@@ -124,7 +124,7 @@ class ModelError(ForcectlError, ValueError):
     file: Any
 
 def load_joint_params(path: _PathLike) -> Dict[str, Any]:
-    """Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, e.g. ``models/seed1_joint.toml``).
+    """Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, e.g. ``models/riko106_joint.toml``).
 
     Returns every value by its name (``force_gain`` rad/N, ``position_gain``
     1/s, ``environment_stiffness`` N/rad, ``period`` s, …) and under
@@ -724,7 +724,7 @@ class TfPlant:
 
     def __new__(cls, num: npt.ArrayLike, den: npt.ArrayLike, period: float = 0.01) -> "TfPlant": ...
     @staticmethod
-    def seed1() -> "TfPlant":
+    def nemec1994() -> "TfPlant":
         """Nemec & Zlajpah's printed reduced ``G(z)`` at 10 ms (from ``q_d`` to the filtered position, rad/rad)."""
     def step(self, u: float) -> float:
         """One period: takes ``u(k)``, returns ``y(k)``."""
@@ -765,7 +765,7 @@ class JointPlant:
     position_loop : str
         ``'analog'`` or ``'sampled'`` (the axis CPU: each ``command`` is one tick).
     params : dict, optional
-        Overrides of :func:`seed1_joint_params` (``k_p``, ``k_ff``, …, ``n``).
+        Overrides of :func:`riko106_joint_params` (``k_p``, ``k_ff``, …, ``n``).
     """
 
     def __new__(cls, *, step: float = 1e-4, position_loop: str = "analog", params: Optional[Dict[str, float]] = None) -> "JointPlant": ...
@@ -853,7 +853,7 @@ class ForceLoop:
     @property
     def period(self) -> float: ...
 
-def seed1_joint_params() -> Dict[str, float]:
+def riko106_joint_params() -> Dict[str, float]:
     """Nemec & Zlajpah's joint parameter table (read as documented in ``forcectl-sim``)."""
 
 def joint_loop_plant(
@@ -1015,7 +1015,7 @@ class ElasticArm:
     def motor_friction(self) -> _FloatArray:
         """``F_θ``, N m s/rad."""
 
-def seed2_inner(
+def ur3_inner(
     *,
     protocol: str = "quick",
     stroke: Optional[Tuple[float, float, float]] = None,
@@ -1025,18 +1025,18 @@ def seed2_inner(
     force_ref: Optional[float] = None,
     segments: Optional[int] = None,
 ) -> List[Dict[str, Any]]:
-    """Pérez-Ubeda et al. 2020 §6.1's runs (use :func:`forcectl.seed2.inner_loops`)."""
+    """Pérez-Ubeda et al. 2020 §6.1's runs (use :func:`forcectl.ur3.inner_loops`)."""
 
-def seed2_outer(
+def ur3_outer(
     *,
     protocol: str = "quick",
     stroke: Optional[Tuple[float, float, float]] = None,
     material: str = "polymer",
     force_ref: Optional[float] = None,
 ) -> List[Dict[str, Any]]:
-    """Pérez-Ubeda et al. 2020 §6.2's runs (use :func:`forcectl.seed2.outer_laws`)."""
+    """Pérez-Ubeda et al. 2020 §6.2's runs (use :func:`forcectl.ur3.outer_laws`)."""
 
-def seed2_polishing(
+def ur3_polishing(
     *,
     protocol: str = "quick",
     stroke: Optional[Tuple[float, float, float]] = None,
@@ -1045,7 +1045,7 @@ def seed2_polishing(
     height: Optional[float] = None,
     slope: Optional[float] = None,
 ) -> List[Dict[str, Any]]:
-    """Pérez-Ubeda et al. 2020 §6.3's runs (use :func:`forcectl.seed2.polishing`)."""
+    """Pérez-Ubeda et al. 2020 §6.3's runs (use :func:`forcectl.ur3.polishing`)."""
 
 def sweep_step(
     plant: Union[TfPlant, SplitJoint, None] = None,

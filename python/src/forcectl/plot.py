@@ -121,8 +121,8 @@ def force_traces(
     runs : sequence or result
         Anything with ``time`` (s) and ``force`` (N) arrays, and ``force_ref``
         for the reference line: a list of runs, or a result holding runs
-        (:class:`forcectl.sim.StiffnessChange`, :class:`forcectl.seed2.InnerLoops`,
-        :class:`~forcectl.seed2.OuterLaws`, :class:`~forcectl.seed2.Polishing`).
+        (:class:`forcectl.sim.StiffnessChange`, :class:`forcectl.ur3.InnerLoops`,
+        :class:`~forcectl.ur3.OuterLaws`, :class:`~forcectl.ur3.Polishing`).
     labels : sequence of str, optional
         One per run (default: each run's ``label``, if it has one).
     ax : matplotlib Axes, optional
@@ -187,7 +187,7 @@ def fixed_vs_adaptive(
 
 def inner_loops(result: Any, *, axes: Any = None) -> Any:
     """Pérez-Ubeda et al. 2020 Fig. 6–8: for each inner loop of ``result`` (a
-    :class:`forcectl.seed2.InnerLoops`) the force against time on the polymer
+    :class:`forcectl.ur3.InnerLoops`) the force against time on the polymer
     (orange) and the aluminium plate (blue), and, last, Fig. 7: the force
     under the incremental position loop on polymer with eq. 12's ``K_z``
     (kN/m) on a second axis. Returns the axes (one per loop, then Fig. 7's)."""
@@ -221,7 +221,7 @@ def inner_loops(result: Any, *, axes: Any = None) -> Any:
 
 
 def outer_laws(result: Any, *, axes: Any = None) -> Any:
-    """Pérez-Ubeda et al. 2020 Fig. 9–10 from a :class:`forcectl.seed2.OuterLaws`: PD (blue)
+    """Pérez-Ubeda et al. 2020 Fig. 9–10 from a :class:`forcectl.ur3.OuterLaws`: PD (blue)
     and PV (yellow) against P (orange), then PI and P+FF against P. Returns
     the two axes."""
     colours = {"p": "tab:orange", "pd": "tab:blue", "pv": "gold", "pi": "tab:blue", "p_ff": "tab:green", "piv": "tab:purple"}
@@ -238,7 +238,7 @@ def outer_laws(result: Any, *, axes: Any = None) -> Any:
 
 
 def polishing(result: Any, *, axes: Any = None) -> Any:
-    """Pérez-Ubeda et al. 2020 Fig. 11–12 and Table 8 from a :class:`forcectl.seed2.Polishing`:
+    """Pérez-Ubeda et al. 2020 Fig. 11–12 and Table 8 from a :class:`forcectl.ur3.Polishing`:
     one panel per reference with force control (the first also showing the
     run without force control, green, as Fig. 11), then the statistics of
     each stroke (mean ± std, min and max, N, against each run's reference).

@@ -16,7 +16,7 @@ from ._forcectl import (
     TfPlant,
     contact_losses,
     joint_loop_plant,
-    seed1_joint_params,
+    riko106_joint_params,
 )
 from ._frame import Frame, Runs, field_names
 
@@ -31,7 +31,7 @@ __all__ = [
     "TfPlant",
     "contact_losses",
     "joint_loop_plant",
-    "seed1_joint_params",
+    "riko106_joint_params",
     "step_metrics",
     "step_response",
     "stiffness_change",

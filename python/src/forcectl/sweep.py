@@ -326,7 +326,7 @@ def sweep(
         if isinstance(plant, SplitJoint):
             period = plant.main_period
         else:
-            period = (plant if plant is not None else TfPlant.seed1()).period
+            period = (plant if plant is not None else TfPlant.riko106()).period
         duration = samples * period
     show = sys.stderr.isatty() if progress is None else progress
     bar = _Bar(sys.stderr) if show else None

@@ -15,17 +15,17 @@ use forcectl::timing::{KnotVelocity, TimingConfig};
 use forcectl_sim::plant::TfPlant;
 use forcectl_sim::scenario::delay::measure_delay;
 use forcectl_sim::scenario::run_adaptive;
-use forcectl_sim::scenario::seed2::inner::{InnerProtocol, InnerRun, plate_sensitivity, run_inner, velocity_stall};
-use forcectl_sim::scenario::seed2::outer::{Derivative, Law, OuterProtocol, OuterRun, run_outer};
-use forcectl_sim::scenario::seed2::polishing::{Polish, PolishProtocol, PolishRun, run_polishing};
-use forcectl_sim::scenario::seed2::{Loop, Ur3};
 use forcectl_sim::scenario::stiffness::{Experiment, RISE_FACTOR, XI};
-use forcectl_sim::scenario::{GainMode, NOMINAL_STIFFNESS, Seed1Plant};
+use forcectl_sim::scenario::ur3::inner::{InnerProtocol, InnerRun, plate_sensitivity, run_inner, velocity_stall};
+use forcectl_sim::scenario::ur3::outer::{Derivative, Law, OuterProtocol, OuterRun, run_outer};
+use forcectl_sim::scenario::ur3::polishing::{Polish, PolishProtocol, PolishRun, run_polishing};
+use forcectl_sim::scenario::ur3::{Loop, Ur3};
+use forcectl_sim::scenario::{GainMode, NOMINAL_STIFFNESS, Riko106Plant};
 use nalgebra::Vector1;
 
 use super::Verdict::Pass;
-use super::seed1::{self, PAPER_XI};
-use super::seed2;
+use super::nemec1994::{self, PAPER_XI};
+use super::perez_ubeda2020;
 
 fn differs(v: &super::Verdict) -> bool {
     *v != Pass
@@ -36,101 +36,101 @@ fn differs(v: &super::Verdict) -> bool {
 
 #[test]
 fn the_printed_gains_pass_at_the_stiffness_that_maps_them_and_fail_at_350() {
-    let tol = seed1::tolerance().unwrap();
+    let tol = nemec1994::tolerance().unwrap();
     // The rounding of 0.132 and of the printed G(z): under 1 %.
     assert!(tol.critical > 0.004 && tol.critical < 0.01, "{tol:?}");
-    let tf = TfPlant::seed1().tf();
-    let at = |k| seed1::measure_locus("printed", tf.clone(), k, PAPER_XI).unwrap();
+    let tf = TfPlant::riko106().tf();
+    let at = |k| nemec1994::measure_locus("printed", tf.clone(), k, PAPER_XI).unwrap();
     let (k350, k595) = (at(NOMINAL_STIFFNESS), at(595.0));
-    assert!(differs(&seed1::judge_critical(&k350, &tol)));
-    assert!(differs(&seed1::judge_design(&k350, &tol)));
-    assert_eq!(seed1::judge_critical(&k595, &tol), Pass, "{:?}", k595.summary);
-    assert_eq!(seed1::judge_design(&k595, &tol), Pass, "{:?}", k595.summary);
+    assert!(differs(&nemec1994::judge_critical(&k350, &tol)));
+    assert!(differs(&nemec1994::judge_design(&k350, &tol)));
+    assert_eq!(nemec1994::judge_critical(&k595, &tol), Pass, "{:?}", k595.summary);
+    assert_eq!(nemec1994::judge_design(&k595, &tol), Pass, "{:?}", k595.summary);
 }
 
 #[test]
 fn the_gain_ratio_fails_with_a_second_sample_of_delay() {
-    let tol = seed1::tolerance().unwrap();
-    let tf = TfPlant::seed1().tf();
-    let printed = seed1::measure_locus("printed", tf.clone(), NOMINAL_STIFFNESS, PAPER_XI).unwrap();
-    let twice = seed1::measure_locus("z^-1 G(z)", tf.delayed(1), NOMINAL_STIFFNESS, PAPER_XI).unwrap();
-    assert_eq!(seed1::judge_ratio(&printed, &tol), Pass);
-    assert!(differs(&seed1::judge_ratio(&twice, &tol)), "{:?}", twice.summary);
+    let tol = nemec1994::tolerance().unwrap();
+    let tf = TfPlant::riko106().tf();
+    let printed = nemec1994::measure_locus("printed", tf.clone(), NOMINAL_STIFFNESS, PAPER_XI).unwrap();
+    let twice = nemec1994::measure_locus("z^-1 G(z)", tf.delayed(1), NOMINAL_STIFFNESS, PAPER_XI).unwrap();
+    assert_eq!(nemec1994::judge_ratio(&printed, &tol), Pass);
+    assert!(differs(&nemec1994::judge_ratio(&twice, &tol)), "{:?}", twice.summary);
 }
 
 #[test]
 fn the_delay_fails_without_the_exchange_tick_and_with_two() {
     let m = |d| measure_delay(TimingConfig { exchange_delay: d, ..TimingConfig::default() }, KnotVelocity::Backward1);
-    assert_eq!(seed1::judge_delay(&m(1).unwrap()), Pass);
-    assert!(differs(&seed1::judge_delay(&m(0).unwrap())));
-    assert!(differs(&seed1::judge_delay(&m(2).unwrap())));
+    assert_eq!(nemec1994::judge_delay(&m(1).unwrap()), Pass);
+    assert!(differs(&nemec1994::judge_delay(&m(0).unwrap())));
+    assert!(differs(&nemec1994::judge_delay(&m(2).unwrap())));
 }
 
 #[test]
 fn the_filter_row_compares_with_the_filter_removed() {
     use forcectl_sim::design::{ForcePath, joint_loop_tf};
     let k = |a| {
-        let tf = joint_loop_tf(&Seed1Plant::joint_params(), &ForcePath { antialias_pole: a, ..ForcePath::seed1() });
-        seed1::critical_gain(tf.unwrap()).unwrap()
+        let tf = joint_loop_tf(&Riko106Plant::joint_params(), &ForcePath { antialias_pole: a, ..ForcePath::riko106() });
+        nemec1994::critical_gain(tf.unwrap()).unwrap()
     };
     let (with, without) = (k(50.0), k(1e5));
     // Removed on both sides: no difference, no verdict of improvement.
-    assert!(differs(&seed1::judge_filter(without, without)));
+    assert!(differs(&nemec1994::judge_filter(without, without)));
     // The verdict follows the order of the two gains.
-    assert_eq!(seed1::judge_filter(with, without) == Pass, with > without);
+    assert_eq!(nemec1994::judge_filter(with, without) == Pass, with > without);
 }
 
 #[test]
 fn smaller_delays_help_only_if_the_delay_shrinks() {
-    let k = |d| seed1::critical_gain(seed1::joint_tf(&Seed1Plant::joint_params(), d).unwrap()).unwrap();
+    let k = |d| nemec1994::critical_gain(nemec1994::joint_tf(&Riko106Plant::joint_params(), d).unwrap()).unwrap();
     let (k20, k10) = (k(20_000_000), k(10_000_000));
-    assert_eq!(seed1::judge_smaller_delay(&[k20, k10]), Pass);
+    assert_eq!(nemec1994::judge_smaller_delay(&[k20, k10]), Pass);
     // The delay not changed (or grown): no gain.
-    assert!(differs(&seed1::judge_smaller_delay(&[k20, k20])));
-    assert!(differs(&seed1::judge_smaller_delay(&[k10, k20])));
+    assert!(differs(&nemec1994::judge_smaller_delay(&[k20, k20])));
+    assert!(differs(&nemec1994::judge_smaller_delay(&[k10, k20])));
 }
 
 #[test]
 fn the_fixed_gain_bounces_only_after_a_rise_and_only_adaptation_settles() {
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let ex = Experiment::new(plant, XI).unwrap();
         let rise = ex.rise().unwrap();
-        assert_eq!(seed1::judge_fixed_bounces(&rise), Pass, "{plant:?}");
-        assert_eq!(seed1::judge_adaptive_settles(&rise), Pass, "{plant:?}");
+        assert_eq!(nemec1994::judge_fixed_bounces(&rise), Pass, "{plant:?}");
+        assert_eq!(nemec1994::judge_adaptive_settles(&rise), Pass, "{plant:?}");
         // No rise: the fixed gain stays in contact.
         let none = ex.rise_with(1.0, GainMode::Adaptive).unwrap();
-        assert!(differs(&seed1::judge_fixed_bounces(&none)), "{plant:?}");
+        assert!(differs(&nemec1994::judge_fixed_bounces(&none)), "{plant:?}");
         // Adaptation off: the second run bounces like the first.
         let off = ex.rise_with(RISE_FACTOR, GainMode::Fixed).unwrap();
-        assert!(differs(&seed1::judge_adaptive_settles(&off)), "{plant:?}");
+        assert!(differs(&nemec1994::judge_adaptive_settles(&off)), "{plant:?}");
     }
 }
 
 #[test]
 fn the_estimate_fails_with_the_forgetting_tuned_for_a_noisy_sensor() {
-    let ex = Experiment::new(Seed1Plant::Printed, XI).unwrap();
+    let ex = Experiment::new(Riko106Plant::Printed, XI).unwrap();
     let truth = NOMINAL_STIFFNESS * RISE_FACTOR;
     let ours = run_adaptive(&ex.rise_scenario(GainMode::Adaptive)).unwrap();
-    assert_eq!(seed1::judge_estimate(&ours, truth), Pass);
+    assert_eq!(nemec1994::judge_estimate(&ours, truth), Pass);
     let mut sc = ex.rise_scenario(GainMode::Adaptive);
     sc.estimator.forgetting = Forgetting::Variable { sigma0: Vector1::new(100.0), lambda_min: 0.5 };
     let slow = run_adaptive(&sc).unwrap();
-    assert!(differs(&seed1::judge_estimate(&slow, truth)), "{}", slow.last("estimate_n_per_rad"));
+    assert!(differs(&nemec1994::judge_estimate(&slow, truth)), "{}", slow.last("estimate_n_per_rad"));
 }
 
 #[test]
 fn the_fall_fails_without_a_fall() {
-    let ex = Experiment::new(Seed1Plant::Printed, XI).unwrap();
-    assert_eq!(seed1::judge_fall(&ex.fall().unwrap()), Pass);
-    assert!(differs(&seed1::judge_fall(&ex.change(1.0).unwrap())));
+    let ex = Experiment::new(Riko106Plant::Printed, XI).unwrap();
+    assert_eq!(nemec1994::judge_fall(&ex.fall().unwrap()), Pass);
+    assert!(differs(&nemec1994::judge_fall(&ex.change(1.0).unwrap())));
 }
 
 #[test]
 fn the_model_is_followed_only_with_the_adaptation() {
-    let c = Experiment::new(Seed1Plant::Printed, XI).unwrap().change(RISE_FACTOR).unwrap();
-    assert_eq!(seed1::judge_model_following(seed1::model_deviation(&c.nominal, &c.adaptive)), Pass);
+    let c = Experiment::new(Riko106Plant::Printed, XI).unwrap().change(RISE_FACTOR).unwrap();
+    assert_eq!(nemec1994::judge_model_following(nemec1994::model_deviation(&c.nominal, &c.adaptive)), Pass);
     // Adaptation off: the fixed gain's run.
-    assert!(differs(&seed1::judge_model_following(seed1::model_deviation(&c.nominal, &c.fixed))));
+    assert!(differs(&nemec1994::judge_model_following(nemec1994::model_deviation(&c.nominal, &c.fixed))));
 }
 
 #[test]
@@ -138,44 +138,47 @@ fn the_coupling_is_negligible_only_with_high_gears() {
     use forcectl_sim::scenario::deburr::riko_arm;
     use forcectl_sim::scenario::multijoint::{MultiJointConfig, multijoint_step};
     let r = multijoint_step(&riko_arm().unwrap(), &MultiJointConfig::default()).unwrap();
-    let rel = seed1::coupling(&r, 1.0);
+    let rel = nemec1994::coupling(&r, 1.0);
     for (a, b) in rel.iter().zip(r.relative_to_servo().iter()) {
         assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-12), "{a} {b}");
     }
-    assert_eq!(seed1::judge_coupling(&rel), Pass);
-    assert!(differs(&seed1::judge_coupling(&seed1::coupling(&r, 0.1))));
+    assert_eq!(nemec1994::judge_coupling(&rel), Pass);
+    assert!(differs(&nemec1994::judge_coupling(&nemec1994::coupling(&r, 0.1))));
 }
 
 #[test]
 fn the_deburring_force_needs_the_calibration_and_the_chatter_the_sensor() {
     use forcectl_sim::scenario::deburr::DeburrConfig;
     let sensor = DeburrConfig::default().sensor;
-    let full = seed1::deburr_run(seed1::DEBURRING_RRL, sensor).unwrap();
-    let f = seed1::fig9_of(&full).expect("Fig. 8's program runs");
-    assert_eq!(seed1::judge_constant_force(Some(&f)), Pass);
-    assert_eq!(seed1::judge_tracks_change(Some(&f)), Pass);
+    let full = nemec1994::deburr_run(nemec1994::DEBURRING_RRL, sensor).unwrap();
+    let f = nemec1994::fig9_of(&full).expect("Fig. 8's program runs");
+    assert_eq!(nemec1994::judge_constant_force(Some(&f)), Pass);
+    assert_eq!(nemec1994::judge_tracks_change(Some(&f)), Pass);
     // CALIBRATE FS left out: the bias and the tool's weight stay in the force.
-    let with = seed1::true_flat_mean(full.as_ref().unwrap(), &f);
-    assert_eq!(seed1::judge_calibrated(Some(with)), Pass, "{with}");
-    let uncal = seed1::deburr_run(&seed1::without_line(seed1::DEBURRING_RRL, "CALIBRATE FS"), sensor).unwrap();
-    let without = uncal.as_ref().and_then(|u| u.fig9().map(|f| seed1::true_flat_mean(u, &f)));
-    assert!(differs(&seed1::judge_calibrated(without)), "{without:?}");
+    let with = nemec1994::true_flat_mean(full.as_ref().unwrap(), &f);
+    assert_eq!(nemec1994::judge_calibrated(Some(with)), Pass, "{with}");
+    let uncal =
+        nemec1994::deburr_run(&nemec1994::without_line(nemec1994::DEBURRING_RRL, "CALIBRATE FS"), sensor).unwrap();
+    let without = uncal.as_ref().and_then(|u| u.fig9().map(|f| nemec1994::true_flat_mean(u, &f)));
+    assert!(differs(&nemec1994::judge_calibrated(without)), "{without:?}");
     // FSEL's negative entry reverses the channel: the force loop pushes the
     // wrong way and the normal force is lost.
-    let reversed = seed1::DEBURRING_RRL.replace(seed1::FIG8_FSEL, seed1::REVERSED_FSEL);
-    assert_ne!(reversed, seed1::DEBURRING_RRL);
-    let rev = seed1::deburr_run(&reversed, sensor).unwrap();
-    let r = seed1::fig9_of(&rev);
-    assert!(differs(&seed1::judge_constant_force(r.as_ref())), "{r:?}");
-    assert!(differs(&seed1::judge_tracks_change(r.as_ref())), "{r:?}");
-    assert_eq!(seed1::judge_reversal(Some(&f), r.as_ref()), Pass);
+    let reversed = nemec1994::DEBURRING_RRL.replace(nemec1994::FIG8_FSEL, nemec1994::REVERSED_FSEL);
+    assert_ne!(reversed, nemec1994::DEBURRING_RRL);
+    let rev = nemec1994::deburr_run(&reversed, sensor).unwrap();
+    let r = nemec1994::fig9_of(&rev);
+    assert!(differs(&nemec1994::judge_constant_force(r.as_ref())), "{r:?}");
+    assert!(differs(&nemec1994::judge_tracks_change(r.as_ref())), "{r:?}");
+    assert_eq!(nemec1994::judge_reversal(Some(&f), r.as_ref()), Pass);
     // The sign row fails if the entry did nothing (the printed program twice).
-    assert!(differs(&seed1::judge_reversal(Some(&f), Some(&f))));
+    assert!(differs(&nemec1994::judge_reversal(Some(&f), Some(&f))));
     // The chatter: the three causes present against removed.
-    let clean = seed1::fig9_of(&seed1::deburr_run(seed1::DEBURRING_RRL, seed1::clean_sensor()).unwrap()).unwrap();
-    assert_eq!(seed1::judge_chatter(f.metrics.chatter_std, clean.metrics.chatter_std), Pass);
+    let clean =
+        nemec1994::fig9_of(&nemec1994::deburr_run(nemec1994::DEBURRING_RRL, nemec1994::clean_sensor()).unwrap())
+            .unwrap();
+    assert_eq!(nemec1994::judge_chatter(f.metrics.chatter_std, clean.metrics.chatter_std), Pass);
     // With the clean sensor as the model, the three causes are switched off.
-    assert!(differs(&seed1::judge_chatter(clean.metrics.chatter_std, clean.metrics.chatter_std)));
+    assert!(differs(&nemec1994::judge_chatter(clean.metrics.chatter_std, clean.metrics.chatter_std)));
 }
 
 // ---------------------------------------------------------------------------
@@ -206,19 +209,19 @@ fn outer(l: Law) -> Option<forcectl_sim::metrics::ForceMetrics> {
 
 #[test]
 fn the_printed_jacobian_inverse_form_fails_where_the_transpose_one_holds() {
-    let (printed, derived, ..) = seed2::printed_and_derived(ur3(), Loop::Incremental, 1e-4, 5.0).unwrap();
-    assert!(differs(&seed2::judge_printed_form(printed, derived)));
-    let (printed, derived, ..) = seed2::printed_and_derived(ur3(), Loop::Velocity, 1e-4, 5.0).unwrap();
-    assert_eq!(seed2::judge_printed_form(printed, derived), Pass);
+    let (printed, derived, ..) = perez_ubeda2020::printed_and_derived(ur3(), Loop::Incremental, 1e-4, 5.0).unwrap();
+    assert!(differs(&perez_ubeda2020::judge_printed_form(printed, derived)));
+    let (printed, derived, ..) = perez_ubeda2020::printed_and_derived(ur3(), Loop::Velocity, 1e-4, 5.0).unwrap();
+    assert_eq!(perez_ubeda2020::judge_printed_form(printed, derived), Pass);
 }
 
 #[test]
 fn eq_14_improves_on_eq_12_only_under_load() {
-    let loaded = seed2::measure_loaded(ur3(), nalgebra::Vector3::new(0.0, 3.0, 10.0)).unwrap();
-    assert_eq!(seed2::judge_loaded(&loaded), Pass, "{loaded:?}");
+    let loaded = perez_ubeda2020::measure_loaded(ur3(), nalgebra::Vector3::new(0.0, 3.0, 10.0)).unwrap();
+    assert_eq!(perez_ubeda2020::judge_loaded(&loaded), Pass, "{loaded:?}");
     // No load: K_g = 0 and eq. 14 is eq. 12.
-    let free = seed2::measure_loaded(ur3(), nalgebra::Vector3::zeros()).unwrap();
-    assert!(differs(&seed2::judge_loaded(&free)), "{free:?}");
+    let free = perez_ubeda2020::measure_loaded(ur3(), nalgebra::Vector3::zeros()).unwrap();
+    assert!(differs(&perez_ubeda2020::judge_loaded(&free)), "{free:?}");
 }
 
 #[test]
@@ -228,14 +231,14 @@ fn the_inner_loop_verdicts_change_with_the_loop() {
     let aa = inner(Loop::Absolute, "aluminium");
     let f = InnerProtocol::quick().force_ref;
     // The uniform force is the velocity loop's: the J^-1 position loop fails it.
-    assert_eq!(seed2::judge_uniform(vp, va, f), Pass);
-    assert!(differs(&seed2::judge_uniform(ip, ip, f)));
+    assert_eq!(perez_ubeda2020::judge_uniform(vp, va, f), Pass);
+    assert!(differs(&perez_ubeda2020::judge_uniform(ip, ip, f)));
     // The drift is the J^-1 position loop's: the velocity loop fails it.
-    assert_eq!(seed2::judge_drift(ip), Pass);
-    assert!(differs(&seed2::judge_drift(vp)));
+    assert_eq!(perez_ubeda2020::judge_drift(ip), Pass);
+    assert!(differs(&perez_ubeda2020::judge_drift(vp)));
     // The worst of three: the velocity loop in its place is not.
-    assert!(differs(&seed2::judge_worst(va, &[aa, ia])));
-    if seed2::judge_worst(aa, &[ia, va]) != Pass {
+    assert!(differs(&perez_ubeda2020::judge_worst(va, &[aa, ia])));
+    if perez_ubeda2020::judge_worst(aa, &[ia, va]) != Pass {
         // The bouncing on aluminium is chaotic; the short protocol need not
         // end the absolute loop first (the table's full protocol does).
         eprintln!("absolute loop not the worst on the short protocol: {:?}", aa.result.emergency_stop());
@@ -254,8 +257,8 @@ fn the_plate_sensitivity_is_the_absolute_loops() {
     let q0 = ur3().joints(p.stroke.from, forcectl_sim::robot::ur3::STROKE_Z).unwrap();
     let c = ur3().compliance_z(Loop::Absolute, &q0);
     let predicted = 0.5e-3 / (c + p.kp_position + 1.0 / forcectl_sim::env::geometry::Material::POLYMER.stiffness);
-    assert_eq!(seed2::judge_sensitivity(sa, si, predicted), Pass);
-    assert!(differs(&seed2::judge_sensitivity(si, sa, predicted)));
+    assert_eq!(perez_ubeda2020::judge_sensitivity(sa, si, predicted), Pass);
+    assert!(differs(&perez_ubeda2020::judge_sensitivity(si, sa, predicted)));
 }
 
 #[test]
@@ -263,36 +266,36 @@ fn eq_56_holds_only_without_the_velocity_integral() {
     let p = InnerProtocol::quick();
     let stall = |l| {
         let (r, a, b) = velocity_stall(ur3(), &p, 8.0, l).unwrap();
-        seed2::Stall::of(&r, a, b).verdict()
+        perez_ubeda2020::Stall::of(&r, a, b).verdict()
     };
     assert_eq!(stall(Loop::VelocityP), Pass);
     assert!(differs(&stall(Loop::Velocity)));
     // Table 6's error row on the P velocity loop: the stroke never starts.
     let (r, ..) = velocity_stall(ur3(), &p, 8.0, Loop::VelocityP).unwrap();
-    assert!(differs(&seed2::judge_small_error(r.tracking_metrics(forcectl_sim::scenario::seed2::PICK_BAND))));
+    assert!(differs(&perez_ubeda2020::judge_small_error(r.tracking_metrics(forcectl_sim::scenario::ur3::PICK_BAND))));
 }
 
 #[test]
 fn the_outer_law_verdicts_change_with_the_law() {
     let (p, pv, pd) = (outer(Law::P), outer(Law::Pv), outer(Law::Pd));
     // K_df = 0 makes PD the P law: not worse than P.
-    assert_eq!(seed2::judge_pd(pd, p, pv), Pass);
-    assert!(differs(&seed2::judge_pd(p, p, pv)));
+    assert_eq!(perez_ubeda2020::judge_pd(pd, p, pv), Pass);
+    assert!(differs(&perez_ubeda2020::judge_pd(p, p, pv)));
     // K_vf = 0 makes PV the P law: no fewer picks.
-    assert!(differs(&seed2::judge_pv(p, p)));
+    assert!(differs(&perez_ubeda2020::judge_pv(p, p)));
     // The printed Table 7 weights against its totals, and the best law.
-    let totals: Vec<f64> = forcectl_sim::scenario::seed2::paper::TABLE7_POINTS
+    let totals: Vec<f64> = forcectl_sim::scenario::ur3::paper::TABLE7_POINTS
         .iter()
         .map(|p| forcectl_sim::metrics::weighted_total(p, &forcectl_sim::metrics::TABLE7_WEIGHTS))
         .collect();
-    assert_eq!(seed2::judge_totals(&totals), Pass, "the fitted weights reproduce the totals");
-    let printed: Vec<f64> = forcectl_sim::scenario::seed2::paper::TABLE7_POINTS
+    assert_eq!(perez_ubeda2020::judge_totals(&totals), Pass, "the fitted weights reproduce the totals");
+    let printed: Vec<f64> = forcectl_sim::scenario::ur3::paper::TABLE7_POINTS
         .iter()
         .map(|p| forcectl_sim::metrics::weighted_total(p, &forcectl_sim::metrics::TABLE7_PRINTED_WEIGHTS))
         .collect();
-    assert!(differs(&seed2::judge_totals(&printed)));
+    assert!(differs(&perez_ubeda2020::judge_totals(&printed)));
     let names: Vec<&str> = Law::ALL.iter().map(|l| l.name()).collect();
-    assert_eq!(seed2::judge_best(&names, &totals, "PIV"), Pass, "PIV first in the paper's own totals");
+    assert_eq!(perez_ubeda2020::judge_best(&names, &totals, "PIV"), Pass, "PIV first in the paper's own totals");
 }
 
 fn polish_runs() -> &'static [PolishRun] {
@@ -308,18 +311,18 @@ fn the_polishing_verdicts_need_the_force_control() {
     // (The short stroke's plate error is half the table's: its std need not
     // exceed the controlled run's, so only the variants are asserted here.)
     // Force control off: the uncontrolled run in its place.
-    assert!(differs(&seed2::judge_controlled(wo.metrics, wo.metrics)));
-    assert_eq!(seed2::judge_uncontrolled(wo.metrics), Pass, "{:?}", wo.metrics);
-    assert!(differs(&seed2::judge_uncontrolled(c5.metrics)));
+    assert!(differs(&perez_ubeda2020::judge_controlled(wo.metrics, wo.metrics)));
+    assert_eq!(perez_ubeda2020::judge_uncontrolled(wo.metrics), Pass, "{:?}", wo.metrics);
+    assert!(differs(&perez_ubeda2020::judge_uncontrolled(c5.metrics)));
 }
 
 #[test]
 fn f_y_grows_with_f_z_only_with_friction() {
-    use forcectl_sim::scenario::seed2::{Surface, run};
+    use forcectl_sim::scenario::ur3::{Surface, run};
     let runs = polish_runs();
     let at = |f: f64| runs.iter().find(|r| matches!(r.kind, Polish::Controlled(x) if x == f)).unwrap();
-    let m = |r: &forcectl_sim::scenario::task::TaskResult| seed2::mean_abs_on_stroke(r, "fy_n");
-    assert_eq!(seed2::judge_grows((m(&at(5.0).result), m(&at(10.0).result))), Pass);
+    let m = |r: &forcectl_sim::scenario::task::TaskResult| perez_ubeda2020::mean_abs_on_stroke(r, "fy_n");
+    assert_eq!(perez_ubeda2020::judge_grows((m(&at(5.0).result), m(&at(10.0).result))), Pass);
     // The same runs on a frictionless plate.
     let p = PolishProtocol::quick();
     let surface = Surface {
@@ -328,5 +331,5 @@ fn f_y_grows_with_f_z_only_with_friction() {
     };
     let law = Law::Piv.config(Derivative::PerSample);
     let fy = |f| m(&run(ur3(), Loop::Velocity, law, f, &surface, &p.stroke, 300).unwrap());
-    assert!(differs(&seed2::judge_grows((fy(5.0), fy(10.0)))));
+    assert!(differs(&perez_ubeda2020::judge_grows((fy(5.0), fy(10.0)))));
 }

@@ -8,13 +8,13 @@
 //! from measured values, so that the tests (`can_fail`) can run the same
 //! function on a variant with the mechanism of the claim switched off and
 //! see the verdict change. Each paper has a module with its list of claims
-//! ([`seed1::CLAIMS`]: Nemec & Zlajpah 1994, [`seed2::CLAIMS`]:
+//! ([`nemec1994::CLAIMS`]: Nemec & Zlajpah 1994, [`perez_ubeda2020::CLAIMS`]:
 //! Pérez-Ubeda et al. 2020); [`registry`] chains the lists.
 
 #[cfg(test)]
 mod can_fail;
-pub(crate) mod seed1;
-pub(crate) mod seed2;
+pub(crate) mod nemec1994;
+pub(crate) mod perez_ubeda2020;
 
 use std::fmt::Write as _;
 use std::fs;
@@ -36,7 +36,7 @@ pub(crate) struct Claim {
 
 /// Every claim implemented, in the order of the table.
 pub(crate) fn registry() -> Vec<&'static Claim> {
-    seed1::CLAIMS.iter().chain(seed2::CLAIMS.iter()).collect()
+    nemec1994::CLAIMS.iter().chain(perez_ubeda2020::CLAIMS.iter()).collect()
 }
 
 /// The verdict of a row.
@@ -98,12 +98,12 @@ impl Row {
 pub(crate) struct Context {
     dir: PathBuf,
     written: Vec<PathBuf>,
-    cache: seed1::Cache,
+    cache: nemec1994::Cache,
 }
 
 impl Context {
     pub(crate) fn new(dir: &Path) -> Self {
-        Self { dir: dir.to_path_buf(), written: Vec::new(), cache: seed1::Cache::default() }
+        Self { dir: dir.to_path_buf(), written: Vec::new(), cache: nemec1994::Cache::default() }
     }
 
     /// The path of `rel` in the output folder, its folder created.

@@ -57,12 +57,12 @@ pub(crate) fn plant_tf(args: &DesignArgs) -> Result<(DiscreteTf, String), CliErr
                     "--feedforward applies to the joint model: add --plant joint, or leave it out".into(),
                 ));
             }
-            let g = TfPlant::seed1().tf().delayed(samples as usize);
+            let g = TfPlant::riko106().tf().delayed(samples as usize);
             let extra = if samples > 0 { format!(", + {ms} ms of delay") } else { String::new() };
             Ok((g, format!("Nemec & Zlajpah's printed G(z) (§2.1; T_s = 10 ms, one sample of delay inside{extra})")))
         }
         PlantArg::Joint => {
-            let seed = JointParams::seed1();
+            let seed = JointParams::riko106();
             let (k_ff, what) = match args.feedforward.unwrap_or(FeedForwardArg::Ideal) {
                 FeedForwardArg::Ideal => (seed.ideal_feedforward(), "K_t/n = 2.23 V s/rad"),
                 FeedForwardArg::Table => (seed.k_ff, "the table's 15900"),

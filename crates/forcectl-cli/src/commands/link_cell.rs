@@ -15,7 +15,7 @@ use forcectl_link::link::{Fault, Interface, Link};
 use forcectl_model::IkError;
 use forcectl_sim::robot::split::Snapshot;
 use forcectl_sim::scenario::deburr::{DeburrCell, DeburrConfig, riko_arm, wrist_sensor};
-use forcectl_sim::scenario::seed2::Ur3;
+use forcectl_sim::scenario::ur3::Ur3;
 use nalgebra::{Isometry3, SVector};
 
 use crate::error::CliError;

@@ -23,7 +23,7 @@ use forcectl_cli::program::{
 use forcectl_log::{Channel, Event, LogMessage, LogSink, LogWriter, SinkReport, WriterOptions};
 use forcectl_model::{Arm, load_arm};
 use forcectl_sim::scenario::deburr::{DeburrCell, DeburrConfig, wrist_sensor};
-use forcectl_sim::scenario::seed2::Ur3;
+use forcectl_sim::scenario::ur3::Ur3;
 
 use crate::RunArgs;
 use crate::error::CliError;

@@ -120,7 +120,7 @@ pub struct JointParams {
 
 impl JointParams {
     /// Nemec & Zlajpah's parameter table, read as in the [module docs](self).
-    pub const fn seed1() -> Self {
+    pub const fn riko106() -> Self {
         Self {
             k_p: 1400.0,
             k_ff: 15900.0,
@@ -284,7 +284,7 @@ pub struct JointPlantConfig {
 ///
 /// ```
 /// use forcectl_sim::plant::{JointParams, JointPlant, JointPlantConfig, PositionLoop};
-/// let cfg = JointPlantConfig { params: JointParams::seed1(), step_ns: 100_000, position_loop: PositionLoop::Analog };
+/// let cfg = JointPlantConfig { params: JointParams::riko106(), step_ns: 100_000, position_loop: PositionLoop::Analog };
 /// let mut j = JointPlant::new(cfg).unwrap();
 /// j.command(1e-3, 0.0);
 /// for _ in 0..20_000 { j.step(0.0); } // 2 s

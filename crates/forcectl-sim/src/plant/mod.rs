@@ -18,4 +18,4 @@ pub mod tf;
 pub use arm::{ElasticArm, ElasticArmConfig};
 pub use arm_plant::ArmPlant;
 pub use joint::{JointParams, JointPlant, JointPlantConfig, PositionLoop};
-pub use tf::{SEED1_G_DEN, SEED1_G_NUM, SEED1_G_PERIOD_NS, TfPlant};
+pub use tf::{RIKO106_G_DEN, RIKO106_G_NUM, RIKO106_G_PERIOD_NS, TfPlant};

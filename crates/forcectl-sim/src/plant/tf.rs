@@ -9,12 +9,12 @@ const CHECK: Check = Check::new("TfPlant");
 
 /// Numerator of Nemec & Zlajpah's printed reduced `G(z)` (§2.1), ascending powers of
 /// `z⁻¹`: `0.0221 z⁻¹ − 0.0180 z⁻² − 0.0029 z⁻³ − 0.00007 z⁻⁴`.
-pub const SEED1_G_NUM: [f64; 5] = [0.0, 0.0221, -0.0180, -0.0029, -0.00007];
+pub const RIKO106_G_NUM: [f64; 5] = [0.0, 0.0221, -0.0180, -0.0029, -0.00007];
 /// Denominator of Nemec & Zlajpah's printed reduced `G(z)`:
 /// `1 − 1.4488 z⁻¹ + 0.4738 z⁻² − 0.0005 z⁻³ − 0.00004 z⁻⁴`.
-pub const SEED1_G_DEN: [f64; 5] = [1.0, -1.4488, 0.4738, -0.0005, -0.00004];
+pub const RIKO106_G_DEN: [f64; 5] = [1.0, -1.4488, 0.4738, -0.0005, -0.00004];
 /// Sampling period of Nemec & Zlajpah's `G(z)`: `T_s` = 10 ms.
-pub const SEED1_G_PERIOD_NS: u64 = 10_000_000;
+pub const RIKO106_G_PERIOD_NS: u64 = 10_000_000;
 
 /// A stable discrete SISO plant `y = G(z) u`,
 /// `G(z) = (b0 + b1 z⁻¹ + … + bm z⁻ᵐ) / (a0 + a1 z⁻¹ + … + an z⁻ⁿ)`, stepped
@@ -32,7 +32,7 @@ pub const SEED1_G_PERIOD_NS: u64 = 10_000_000;
 /// lines, and its states stay of the size of the signals for the
 /// well-damped, low-order plants used here.
 ///
-/// **Nemec & Zlajpah's `G(z)`** ([`TfPlant::seed1`]): the paper (§2.1) gives it as
+/// **Nemec & Zlajpah's `G(z)`** ([`TfPlant::riko106`]): the paper (§2.1) gives it as
 /// "the overall discrete transfer function of the reduced open loop system
 /// with one sample delay in the control loop and first order anti alias
 /// filter for the sampling time T_s = 0.01 s". So it maps the commanded
@@ -49,7 +49,7 @@ pub const SEED1_G_PERIOD_NS: u64 = 10_000_000;
 ///
 /// ```
 /// use forcectl_sim::plant::TfPlant;
-/// let mut g = TfPlant::seed1();
+/// let mut g = TfPlant::riko106();
 /// assert_eq!(g.step(1.0), 0.0);          // one sample of delay
 /// assert!((g.step(1.0) - 0.0221).abs() < 1e-15);
 /// ```
@@ -112,8 +112,8 @@ impl TfPlant {
     }
 
     /// Nemec & Zlajpah's printed reduced `G(z)` at `T_s` = 10 ms (see the type docs).
-    pub fn seed1() -> Self {
-        match Self::new(&SEED1_G_NUM, &SEED1_G_DEN, SEED1_G_PERIOD_NS) {
+    pub fn riko106() -> Self {
+        match Self::new(&RIKO106_G_NUM, &RIKO106_G_DEN, RIKO106_G_PERIOD_NS) {
             Ok(p) => p,
             // The constants are stable (largest pole modulus ≈ 0.95); tested.
             Err(e) => unreachable!("Nemec & Zlajpah 1994 G(z) refused: {e}"),

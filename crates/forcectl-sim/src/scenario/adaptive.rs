@@ -38,41 +38,43 @@ pub const NOMINAL_STIFFNESS: f64 = 350.0;
 
 /// The two Nemec & Zlajpah 1994 plants the stiffness experiments run on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Seed1Plant {
-    /// The printed reduced `G(z)` of §2.1 at 10 ms ([`TfPlant::seed1`]).
+pub enum Riko106Plant {
+    /// The printed reduced `G(z)` of §2.1 at 10 ms ([`TfPlant::riko106`]).
     Printed,
     /// The joint model of eq. 5–8 under the split timing of §3
-    /// ([`SplitJoint::seed1`]) with the tracking feed-forward `K_t/n`
+    /// ([`SplitJoint::riko106`]) with the tracking feed-forward `K_t/n`
     /// ([`JointParams::ideal_feedforward`]) instead of the table's 15900,
     /// with which the loop is unstable above 6e-6 rad/N (see the
     /// [design module](crate::design#the-printed-numbers-of-nemec--zlajpah-1994)).
     Joint,
 }
 
-impl Seed1Plant {
+impl Riko106Plant {
     /// Both plants, printed first.
-    pub const ALL: [Seed1Plant; 2] = [Seed1Plant::Printed, Seed1Plant::Joint];
+    pub const ALL: [Riko106Plant; 2] = [Riko106Plant::Printed, Riko106Plant::Joint];
 
     /// A short name: `"printed G(z)"` or `"joint, split timing"`.
     pub const fn name(self) -> &'static str {
         match self {
-            Seed1Plant::Printed => "printed G(z)",
-            Seed1Plant::Joint => "joint, split timing",
+            Riko106Plant::Printed => "printed G(z)",
+            Riko106Plant::Joint => "joint, split timing",
         }
     }
 
-    /// The joint parameters of [`Seed1Plant::Joint`]: Nemec & Zlajpah's table with
+    /// The joint parameters of [`Riko106Plant::Joint`]: Nemec & Zlajpah's table with
     /// `K_ff = K_t/n`.
     pub fn joint_params() -> JointParams {
-        let p = JointParams::seed1();
+        let p = JointParams::riko106();
         JointParams { k_ff: p.ideal_feedforward(), ..p }
     }
 
     /// The plant as the scenarios drive it.
     pub fn step_plant(self) -> StepPlant {
         match self {
-            Seed1Plant::Printed => StepPlant::Tf(TfPlant::seed1()),
-            Seed1Plant::Joint => StepPlant::Joint(SplitJoint { params: Self::joint_params(), ..SplitJoint::seed1() }),
+            Riko106Plant::Printed => StepPlant::Tf(TfPlant::riko106()),
+            Riko106Plant::Joint => {
+                StepPlant::Joint(SplitJoint { params: Self::joint_params(), ..SplitJoint::riko106() })
+            }
         }
     }
 }
@@ -410,8 +412,8 @@ impl Probe for Adaptive<f64, IncrementalPi<f64, 1>, 1> {
 /// `TimingConfig`, `Scheduler`, `JointPlant`, `AntiAlias`, `Contact`).
 ///
 /// ```
-/// use forcectl_sim::scenario::{GainMode, Seed1Plant, run_adaptive, stiffness::{Experiment, XI}};
-/// let sc = Experiment::new(Seed1Plant::Printed, XI).unwrap().rise_scenario(GainMode::Adaptive);
+/// use forcectl_sim::scenario::{GainMode, Riko106Plant, run_adaptive, stiffness::{Experiment, XI}};
+/// let sc = Experiment::new(Riko106Plant::Printed, XI).unwrap().rise_scenario(GainMode::Adaptive);
 /// let r = run_adaptive(&sc).unwrap();
 /// assert_eq!(r.contact_losses(), 0);
 /// // After the fourfold rise the estimate is the new stiffness.

@@ -2,7 +2,7 @@
 //! [`run_step`] at a fixed gain just below and above the computed critical
 //! gain (Nemec & Zlajpah 1994 §2.1, Fig. 2).
 
-use super::adaptive::{NOMINAL_STIFFNESS, Seed1Plant, design_tf};
+use super::adaptive::{NOMINAL_STIFFNESS, Riko106Plant, design_tf};
 use super::step::{StepResult, StepScenario, run_step};
 use crate::design::{DesignError, ForceLoop, GainSearch};
 
@@ -15,7 +15,7 @@ pub const DURATION_NS: u64 = 4_000_000_000;
 #[derive(Clone, Debug, PartialEq)]
 pub struct CriticalCheck {
     /// The plant.
-    pub plant: Seed1Plant,
+    pub plant: Riko106Plant,
     /// The PI zero.
     pub xi: f64,
     /// The critical gain of the design model at 350 N/rad, rad/N.
@@ -53,7 +53,7 @@ fn amplitude(f: &[f64]) -> f64 {
 /// Runs a [`FORCE`] N step on `plant` for [`DURATION_NS`] at `factor` times
 /// the critical gain that the design tools give for the plant's design model
 /// at 350 N/rad and PI zero `xi`.
-pub fn critical_check(plant: Seed1Plant, xi: f64, factor: f64) -> Result<CriticalCheck, DesignError> {
+pub fn critical_check(plant: Riko106Plant, xi: f64, factor: f64) -> Result<CriticalCheck, DesignError> {
     let step_plant = plant.step_plant();
     let lp = ForceLoop::new(design_tf(&step_plant, NOMINAL_STIFFNESS)?, NOMINAL_STIFFNESS, xi)?;
     let critical_gain = lp.critical_gain(&GainSearch::default())?;
@@ -64,7 +64,7 @@ pub fn critical_check(plant: Seed1Plant, xi: f64, factor: f64) -> Result<Critica
         xi,
         force_ref: FORCE,
         duration_ns: DURATION_NS,
-        ..StepScenario::seed1()
+        ..StepScenario::riko106()
     };
     let result = run_step(&sc)?;
     let t = result.trace.column("time_s").unwrap_or_default();
@@ -91,7 +91,7 @@ pub fn critical_check(plant: Seed1Plant, xi: f64, factor: f64) -> Result<Critica
 /// time-domain run of `plant` [`bounces`](CriticalCheck::bounces), by
 /// bisection between `lo` (must not bounce) and `hi` (must bounce) to a
 /// bracket of width `tol`; `None` if `lo` bounces or `hi` does not.
-pub fn bounce_threshold(plant: Seed1Plant, xi: f64, lo: f64, hi: f64, tol: f64) -> Result<Option<f64>, DesignError> {
+pub fn bounce_threshold(plant: Riko106Plant, xi: f64, lo: f64, hi: f64, tol: f64) -> Result<Option<f64>, DesignError> {
     let (mut lo, mut hi) = (lo, hi);
     if critical_check(plant, xi, lo)?.bounces() || !critical_check(plant, xi, hi)?.bounces() {
         return Ok(None);

@@ -88,7 +88,7 @@ impl Excitation {
     /// noise (0.1 N) and resolution (0.05 N).
     pub fn printed(seed: u64) -> Self {
         Self {
-            scenario: StepScenario { force_ref: 30.0, duration_ns: 35_500_000_000, ..StepScenario::seed1() },
+            scenario: StepScenario { force_ref: 30.0, duration_ns: 35_500_000_000, ..StepScenario::riko106() },
             amplitude: 1.0,
             start_ns: 25_000_000_000,
             prbs_order: 10,
@@ -100,14 +100,14 @@ impl Excitation {
     /// feed-forward `K_t/n`, 20 ms loop delay) at 350 N/rad: 30 N at
     /// 1e-3 rad/N, from 3 s a PRBS of order 10 of ±0.01 rad (±3.5 N at DC).
     pub fn joint(seed: u64) -> Self {
-        let plant = super::adaptive::Seed1Plant::Joint.step_plant();
+        let plant = super::adaptive::Riko106Plant::Joint.step_plant();
         Self {
             scenario: StepScenario {
                 plant,
                 gain: 1e-3,
                 force_ref: 30.0,
                 duration_ns: 13_500_000_000,
-                ..StepScenario::seed1()
+                ..StepScenario::riko106()
             },
             amplitude: 0.01,
             start_ns: 3_000_000_000,

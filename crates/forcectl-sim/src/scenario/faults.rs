@@ -5,7 +5,7 @@
 //! # The run
 //!
 //! Every fault runs on [`run_adaptive_with`]: Nemec & Zlajpah's joint under the split
-//! timing ([`Seed1Plant::Joint`]: 10 ms main CPU, 1.6 ms axis CPU, 20 ms loop
+//! timing ([`Riko106Plant::Joint`]: 10 ms main CPU, 1.6 ms axis CPU, 20 ms loop
 //! delay, the analog anti-alias filter), the core's [`ForceController`] with
 //! `Adaptive<IncrementalPi>` at the design of the stiffness experiments
 //! ([`Experiment`], `ξ` = 0.8, ζ = 0.5), resting on the 350 N/rad surface at
@@ -78,7 +78,7 @@ use nalgebra::Vector1;
 
 use super::adaptive::{
     AdaptiveResult, ChangeMode, ControllerLimits, GainMode, Handover, MainTickView, MainTiming, Perturbation,
-    ReferenceStep, Sample, Seed1Plant, StiffnessChange, run_adaptive_with,
+    ReferenceStep, Riko106Plant, Sample, StiffnessChange, run_adaptive_with,
 };
 use super::stiffness::{Experiment, XI};
 use crate::design::DesignError;
@@ -405,7 +405,7 @@ impl Injector {
 /// holds, `F = K_i K_vi z / (n R)` (exact at rest; see
 /// [`JointPlant::reset`](crate::plant::JointPlant::reset)).
 fn motor_side_force(state: [f64; 3]) -> f64 {
-    let p = Seed1Plant::joint_params();
+    let p = Riko106Plant::joint_params();
     p.k_i * p.k_vi * state[2] / (p.n * p.r)
 }
 
@@ -580,7 +580,7 @@ impl Perturbation for Injector {
 /// The design the fault runs use: Nemec & Zlajpah's joint under the split timing,
 /// `ξ` = [`XI`], `K_f` for ζ = 0.5 (two root-locus gain searches).
 pub fn experiment() -> Result<Experiment, DesignError> {
-    Experiment::new(Seed1Plant::Joint, XI)
+    Experiment::new(Riko106Plant::Joint, XI)
 }
 
 /// Runs one fault on `ex`'s joint.

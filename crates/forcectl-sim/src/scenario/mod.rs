@@ -19,7 +19,7 @@
 //! - [`task`]: the contact task of Pérez-Ubeda et al. 2020 §5.3 (approach, impact, force
 //!   tracking along a path, depart) on a simulated robot cell, driven by the
 //!   core's phase machine and outer law.
-//! - [`seed2`]: Pérez-Ubeda et al.'s experiments on that runner and the simulated UR3:
+//! - [`ur3`]: Pérez-Ubeda et al.'s experiments on that runner and the simulated UR3:
 //!   the inner loops (§6.1), the outer loops and the prioritization matrix
 //!   (§6.2, Tables 6–7), polishing with and without force control (§6.3,
 //!   Table 8), and the paper's printed numbers.
@@ -31,14 +31,14 @@ pub mod delay;
 pub mod excite;
 pub mod faults;
 pub mod multijoint;
-pub mod seed2;
 pub mod step;
 pub mod stiffness;
 pub mod task;
+pub mod ur3;
 
 pub use adaptive::{
     ADAPTIVE_COLUMNS, AdaptiveResult, AdaptiveScenario, ChangeMode, ControllerLimits, GainMode, Handover, LoopDesign,
-    MainTickView, MainTiming, NOMINAL_STIFFNESS, Perturbation, ReferenceStep, Sample, Seed1Plant, StiffnessChange,
+    MainTickView, MainTiming, NOMINAL_STIFFNESS, Perturbation, ReferenceStep, Riko106Plant, Sample, StiffnessChange,
     Unperturbed, design_tf, run_adaptive, run_adaptive_with,
 };
 pub use step::{

@@ -34,9 +34,9 @@ pub struct SplitJoint {
 
 impl SplitJoint {
     /// Nemec & Zlajpah's joint, 100 µs plant step, the default split timing, a = 50 rad/s.
-    pub fn seed1() -> Self {
+    pub fn riko106() -> Self {
         Self {
-            params: JointParams::seed1(),
+            params: JointParams::riko106(),
             plant_step_ns: 100_000,
             link: AxisLinkConfig::default(),
             antialias_pole: 50.0,
@@ -98,9 +98,9 @@ impl StepScenario {
     /// §4), 3 s, ±2 % band. The limits (±100 rad, ±10⁴ rad/s) are wide
     /// enough never to act: with the printed `G(z)`'s DC gain of 0.046, 70 N
     /// needs `q_d` ≈ 4.3 rad, and the first step alone is `K_f F_d` = 4.2 rad.
-    pub fn seed1() -> Self {
+    pub fn riko106() -> Self {
         Self {
-            plant: StepPlant::Tf(TfPlant::seed1()),
+            plant: StepPlant::Tf(TfPlant::riko106()),
             stiffness: 350.0,
             gain: 0.06,
             xi: 0.997,

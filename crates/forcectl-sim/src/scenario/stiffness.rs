@@ -39,7 +39,7 @@ use forcectl::adapt::{Forgetting, StiffnessEstimatorConfig};
 use nalgebra::Vector1;
 
 use super::adaptive::{
-    AdaptiveResult, AdaptiveScenario, ChangeMode, GainMode, LoopDesign, NOMINAL_STIFFNESS, ReferenceStep, Seed1Plant,
+    AdaptiveResult, AdaptiveScenario, ChangeMode, GainMode, LoopDesign, NOMINAL_STIFFNESS, ReferenceStep, Riko106Plant,
     StiffnessChange, design_tf, run_adaptive,
 };
 use crate::design::{C64, DesignError, ForceLoop, spectral_radius};
@@ -88,9 +88,9 @@ pub fn estimator_config() -> StiffnessEstimatorConfig<f64, 1> {
 /// A plant with its nominal design: the experiments run on it.
 ///
 /// ```
-/// use forcectl_sim::scenario::Seed1Plant;
+/// use forcectl_sim::scenario::Riko106Plant;
 /// use forcectl_sim::scenario::stiffness::{Experiment, XI};
-/// let ex = Experiment::new(Seed1Plant::Printed, XI).unwrap();
+/// let ex = Experiment::new(Riko106Plant::Printed, XI).unwrap();
 /// let fall = ex.fall().unwrap();
 /// let (nominal, adaptive) = (fall.nominal_step.metrics.rise_time.unwrap(), fall.adaptive_step.metrics.rise_time.unwrap());
 /// assert!((adaptive / nominal - 1.0).abs() < 0.2);
@@ -98,7 +98,7 @@ pub fn estimator_config() -> StiffnessEstimatorConfig<f64, 1> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Experiment {
     /// The plant.
-    pub plant: Seed1Plant,
+    pub plant: Riko106Plant,
     /// The nominal design on it.
     pub design: LoopDesign,
 }
@@ -106,7 +106,7 @@ pub struct Experiment {
 impl Experiment {
     /// The nominal design on `plant`: PI zero `xi`, `K_f` at ζ = [`ZETA`],
     /// at 350 N/rad (two gain searches of the root-locus tools).
-    pub fn new(plant: Seed1Plant, xi: f64) -> Result<Self, DesignError> {
+    pub fn new(plant: Riko106Plant, xi: f64) -> Result<Self, DesignError> {
         Ok(Self { plant, design: LoopDesign::new(&plant.step_plant(), NOMINAL_STIFFNESS, xi, ZETA)? })
     }
 
@@ -132,8 +132,8 @@ impl Experiment {
             max_rate: 1e5,
             contact_threshold: 1.0,
             position_filter: match self.plant {
-                Seed1Plant::Printed => None,
-                Seed1Plant::Joint => Some(50.0),
+                Riko106Plant::Printed => None,
+                Riko106Plant::Joint => Some(50.0),
             },
         }
     }
@@ -227,7 +227,7 @@ impl Experiment {
 #[derive(Clone, Debug, PartialEq)]
 pub struct RiseOutcome {
     /// The plant.
-    pub plant: Seed1Plant,
+    pub plant: Riko106Plant,
     /// The design both runs use.
     pub design: LoopDesign,
     /// The fixed-gain run.
@@ -275,7 +275,7 @@ impl TestStep {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChangeOutcome {
     /// The plant.
-    pub plant: Seed1Plant,
+    pub plant: Riko106Plant,
     /// The stiffness factor.
     pub factor: f64,
     /// The design.

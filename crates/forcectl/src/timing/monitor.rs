@@ -20,7 +20,7 @@ pub struct TickMonitorConfig {
 
 impl TickMonitorConfig {
     /// Nemec & Zlajpah's main period (10 ms) with `tolerance_ns` of accepted jitter.
-    pub const fn seed1(tolerance_ns: u64) -> Self {
+    pub const fn main_10ms(tolerance_ns: u64) -> Self {
         Self { period_ns: 10_000_000, tolerance_ns }
     }
 }
@@ -95,7 +95,7 @@ impl core::error::Error for TickFault {}
 /// ```
 /// use forcectl::timing::{TickFault, TickMonitor, TickMonitorConfig};
 /// let ms = 1_000_000u64;
-/// let mut m = TickMonitor::new(TickMonitorConfig::seed1(ms)).unwrap();
+/// let mut m = TickMonitor::new(TickMonitorConfig::main_10ms(ms)).unwrap();
 /// assert_eq!(m.tick(0), None);
 /// assert_eq!(m.tick(10 * ms + 500_000), None); // 0.5 ms of jitter
 /// // The tick due at 20 ms starts at 26 ms: an overrun of 5.5 ms.

@@ -7,7 +7,7 @@
 //!   of Fig. 9. Location 1 is the start of the edge; input 0 is the switch at
 //!   its end, 140 mm further on.
 //! - **polish** (robot `ur3`): Pérez-Ubeda et al. 2020 §5.3 and §6.3's polishing cell
-//!   ([`forcectl_sim::scenario::seed2::polishing`]): the UR3 with its elastic
+//!   ([`forcectl_sim::scenario::ur3::polishing`]): the UR3 with its elastic
 //!   joints at its 8 ms period, driven through its velocity interface
 //!   (`speedl` into the Jacobian-transpose position loop, Pérez-Ubeda et al. 2020 eq. 25), the
 //!   HEX-EB165 six-axis sensor at the TCP, the ball with the flexible

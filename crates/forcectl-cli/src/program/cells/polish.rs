@@ -1,14 +1,14 @@
 //! The polishing cell (robot `ur3`): Pérez-Ubeda et al. 2020 §5.3 and §6.3's polishing set-up
-//! ([`forcectl_sim::scenario::seed2::polishing`]) as the interpreter sees it.
+//! ([`forcectl_sim::scenario::ur3::polishing`]) as the interpreter sees it.
 
 use forcectl::DEFAULT_CONTACT_THRESHOLD;
 use forcectl_model::{Arm, IkError, pose_error};
 use forcectl_sim::env::geometry::{SurfaceContact, series};
 use forcectl_sim::robot::split::Snapshot;
 use forcectl_sim::robot::{Command, Workcell, ur3};
-use forcectl_sim::scenario::seed2::outer::Law;
-use forcectl_sim::scenario::seed2::polishing::PolishProtocol;
-use forcectl_sim::scenario::seed2::{FORCE_STOP, Loop, PERIOD, RADIUS, Seed2Error, Surface, Ur3, sensor_config};
+use forcectl_sim::scenario::ur3::outer::Law;
+use forcectl_sim::scenario::ur3::polishing::PolishProtocol;
+use forcectl_sim::scenario::ur3::{FORCE_STOP, Loop, PERIOD, RADIUS, Surface, Ur3, Ur3Error, sensor_config};
 use nalgebra::{Isometry3, SVector, Vector3};
 
 use super::runner::{CellRun, CellRunError, RecordedCell, run_cell};
@@ -98,7 +98,7 @@ pub struct PolishCell {
 
 impl PolishCell {
     /// The cell of `cfg` on `ur3`, the arm at rest at home, the clock at 0.
-    pub fn new(ur3: &Ur3, cfg: &PolishCellConfig) -> Result<Self, Seed2Error> {
+    pub fn new(ur3: &Ur3, cfg: &PolishCellConfig) -> Result<Self, Ur3Error> {
         let (mut cell, _) = ur3.cell(Loop::Velocity, &cfg.surface, 0.0, cfg.seed)?;
         let q_home = ur3.joints(0.0, ur3::STROKE_Z + POLISH_HOME_HEIGHT)?;
         cell.arm_mut().rest_at(&q_home);

@@ -66,7 +66,7 @@ pub enum CellRunError {
     Deburr(#[from] forcectl_sim::scenario::deburr::CellError),
     /// The polishing cell could not be built.
     #[error("{0}")]
-    Polish(#[from] forcectl_sim::scenario::seed2::Seed2Error),
+    Polish(#[from] forcectl_sim::scenario::ur3::Ur3Error),
     /// The design of the loop failed.
     #[error("{0}")]
     Design(#[from] DesignError),

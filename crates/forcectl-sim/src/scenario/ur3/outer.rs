@@ -37,7 +37,7 @@ use forcectl::OuterLawConfig;
 use rayon::prelude::*;
 
 use super::paper::{TABLE6, Table6Row};
-use super::{Loop, PERIOD, Seed2Error, Stroke, Surface, Ur3, limits, on_normal, run};
+use super::{Loop, PERIOD, Stroke, Surface, Ur3, Ur3Error, limits, on_normal, run};
 use crate::env::geometry::Material;
 use crate::metrics::{ForceMetrics, GainKnowledge, ImpactMetrics, ScoringRule, TABLE7_WEIGHTS, weighted_total};
 use crate::scenario::task::TaskResult;
@@ -175,7 +175,7 @@ impl OuterRun {
 }
 
 /// Table 6's six laws (PD per sample), then PD as printed, in parallel.
-pub fn run_outer(ur3: &Ur3, p: &OuterProtocol) -> Result<Vec<OuterRun>, Seed2Error> {
+pub fn run_outer(ur3: &Ur3, p: &OuterProtocol) -> Result<Vec<OuterRun>, Ur3Error> {
     let mut jobs: Vec<(Law, Derivative)> = Law::ALL.iter().map(|&l| (l, Derivative::PerSample)).collect();
     jobs.push((Law::Pd, Derivative::AsPrinted));
     let surface = Surface::nominal(p.material);

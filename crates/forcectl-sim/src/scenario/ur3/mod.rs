@@ -64,7 +64,7 @@ pub const PICK_BAND: f64 = 1.0;
 
 /// What can stop an experiment from running.
 #[derive(Debug, thiserror::Error)]
-pub enum Seed2Error {
+pub enum Ur3Error {
     /// The UR3 model built in from `models/` was refused (only possible
     /// after an edit of those files).
     #[error("the UR3 model: {0}")]
@@ -217,14 +217,14 @@ pub struct Ur3 {
 
 impl Ur3 {
     /// Loads `models/ur3.*`.
-    pub fn load() -> Result<Self, Seed2Error> {
+    pub fn load() -> Result<Self, Ur3Error> {
         Ok(Self { arm: ur3::load()? })
     }
 
     /// The joint position of the tool-down pose at `(STROKE_X, y, z)`.
-    pub fn joints(&self, y: f64, z: f64) -> Result<SVector<f64, 6>, Seed2Error> {
+    pub fn joints(&self, y: f64, z: f64) -> Result<SVector<f64, 6>, Ur3Error> {
         ur3::joints(&self.arm, &ur3::stroke_pose(y, z), &SVector::from(ur3::STROKE_SEED))
-            .map_err(|error| Seed2Error::Reach { y, error })
+            .map_err(|error| Ur3Error::Reach { y, error })
     }
 
     /// The motion loop `l` with the arm's inertias at `q`.
@@ -251,7 +251,7 @@ impl Ur3 {
         surface: &Surface,
         y: f64,
         seed: u64,
-    ) -> Result<(Workcell<SurfaceContact, 6>, Interface), Seed2Error> {
+    ) -> Result<(Workcell<SurfaceContact, 6>, Interface), Ur3Error> {
         let q0 = self.joints(y, ur3::STROKE_Z + START_HEIGHT)?;
         let cfg = ElasticArmConfig::from_arm(&self.arm, &q0, STEP_NS);
         let icfg = self.loop_config(l, &q0);
@@ -360,7 +360,7 @@ pub fn run(
     surface: &Surface,
     stroke: &Stroke,
     seed: u64,
-) -> Result<TaskResult, Seed2Error> {
+) -> Result<TaskResult, Ur3Error> {
     let (mut cell, interface) = ur3.cell(l, surface, stroke.from, seed)?;
     let cfg = task_config(l, law, force_ref, stroke);
     let task = ContactTask::new(cfg, stroke.line(), interface, &cell)?;

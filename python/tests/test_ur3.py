@@ -6,20 +6,20 @@ import numpy as np
 import pytest
 
 import forcectl
-from forcectl import seed2
+from forcectl import ur3
 
 
 @pytest.fixture(scope="module")
-def inner() -> seed2.InnerLoops:
-    return seed2.inner_loops()
+def inner() -> ur3.InnerLoops:
+    return ur3.inner_loops()
 
 
 @pytest.fixture(scope="module")
-def polish() -> seed2.Polishing:
-    return seed2.polishing()
+def polish() -> ur3.Polishing:
+    return ur3.polishing()
 
 
-def test_inner_loop_ranking(inner: seed2.InnerLoops) -> None:
+def test_inner_loop_ranking(inner: ur3.InnerLoops) -> None:
     assert len(inner) == 6
     fd = 5.0
     for plate in ("polymer", "aluminium"):
@@ -55,7 +55,7 @@ def test_inner_loop_ranking(inner: seed2.InnerLoops) -> None:
     assert set(df["run"]) == set(inner.labels) and "force" in df.columns
 
 
-def test_polishing_with_and_without_force_control(polish: seed2.Polishing) -> None:
+def test_polishing_with_and_without_force_control(polish: ur3.Polishing) -> None:
     assert [r.kind for r in polish] == ["controlled", "controlled", "uncontrolled"]
     paper_sigma = {5.0: 0.2591, 10.0: 0.2975}  # Table 8, N
     for r in polish.controlled:
@@ -63,7 +63,7 @@ def test_polishing_with_and_without_force_control(polish: seed2.Polishing) -> No
         # lost, and the spread of the friction vibration within a factor of
         # 1.5 of the paper's. (On this short stroke the plate's tilt barely
         # shows, so the position-only run spreads about as much; over the
-        # full stroke it spreads more: tests/seed2_polishing.rs.)
+        # full stroke it spreads more: tests/perez_ubeda2020_polishing.rs.)
         assert r.metrics is not None
         assert abs(r.metrics["mean"] - r.reference) < 0.02 * r.reference
         assert r.contact_losses == 0
@@ -76,7 +76,7 @@ def test_polishing_with_and_without_force_control(polish: seed2.Polishing) -> No
 
 
 def test_outer_laws_short_stroke() -> None:
-    runs = seed2.outer_laws(stroke=(0.0, 0.01, 0.002))
+    runs = ur3.outer_laws(stroke=(0.0, 0.01, 0.002))
     assert [r.law for r in runs] == ["p", "pv", "pd", "pi", "piv", "p_ff", "pd"]
     assert runs.get("pd", "as_printed").derivative == "as_printed"
     for law in ("p", "pv", "pi", "piv", "p_ff"):
@@ -90,21 +90,21 @@ def test_outer_laws_short_stroke() -> None:
     assert max(spread, key=spread.__getitem__) == runs.get("pd", "as_printed").label
 
 
-def test_seed2_arguments_are_checked() -> None:
+def test_ur3_arguments_are_checked() -> None:
     with pytest.raises(forcectl.ConfigError) as e:
-        seed2.inner_loops(stroke=(0.16, 0.17, 0.0))
+        ur3.inner_loops(stroke=(0.16, 0.17, 0.0))
     assert (e.value.block, e.value.field) == ("Stroke", "speed")
     with pytest.raises(forcectl.ConfigError) as e:
-        seed2.outer_laws(stroke=(0.1, 0.10005, 0.002))
+        ur3.outer_laws(stroke=(0.1, 0.10005, 0.002))
     assert (e.value.block, e.value.field, e.value.value) == ("Stroke", "length", pytest.approx(5e-5))
     with pytest.raises(forcectl.ConfigError) as e:
-        seed2.polishing(stroke=(5.0, 5.01, 0.002))
+        ur3.polishing(stroke=(5.0, 5.01, 0.002))
     assert e.value.field == "y"
     with pytest.raises(ValueError, match="protocol"):
-        seed2.outer_laws(protocol="long")
+        ur3.outer_laws(protocol="long")
     with pytest.raises(ValueError, match="material"):
-        seed2.outer_laws(material="wood")
+        ur3.outer_laws(material="wood")
     with pytest.raises(TypeError):
-        seed2.outer_laws(force_ref="5")  # type: ignore[arg-type]
+        ur3.outer_laws(force_ref="5")  # type: ignore[arg-type]
     with pytest.raises(TypeError):
-        seed2.polishing(gain=1.0)  # type: ignore[call-arg]
+        ur3.polishing(gain=1.0)  # type: ignore[call-arg]

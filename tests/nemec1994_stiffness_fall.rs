@@ -9,11 +9,11 @@
 //! 4.3 on the joint).
 
 use forcectl_sim::scenario::stiffness::XI;
-use forcectl_sim::scenario::{Experiment, Seed1Plant};
+use forcectl_sim::scenario::{Experiment, Riko106Plant};
 
 #[test]
 fn adaptation_restores_the_design_rise_time() {
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let c = Experiment::new(plant, XI).unwrap().fall().unwrap();
         let n = c.nominal_step.metrics.rise_time.unwrap();
         let a = c.adaptive_step.metrics.rise_time.unwrap();

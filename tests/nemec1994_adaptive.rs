@@ -20,17 +20,17 @@
 use std::sync::OnceLock;
 
 use forcectl_sim::scenario::stiffness::{BAND, XI};
-use forcectl_sim::scenario::{Experiment, RiseOutcome, Seed1Plant};
+use forcectl_sim::scenario::{Experiment, Riko106Plant, RiseOutcome};
 
-fn rise(plant: Seed1Plant) -> &'static RiseOutcome {
+fn rise(plant: Riko106Plant) -> &'static RiseOutcome {
     static RISE: OnceLock<[RiseOutcome; 2]> = OnceLock::new();
-    let r = RISE.get_or_init(|| Seed1Plant::ALL.map(|p| Experiment::new(p, XI).unwrap().rise().unwrap()));
+    let r = RISE.get_or_init(|| Riko106Plant::ALL.map(|p| Experiment::new(p, XI).unwrap().rise().unwrap()));
     &r[plant as usize]
 }
 
 #[test]
 fn the_fixed_gain_bounces_into_a_limit_cycle() {
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let r = rise(plant);
         assert_eq!(r.fixed.losses_in(0.0, 2.0), 0, "{plant:?}: no loss before the rise");
         assert_eq!(r.fixed_losses_per_second.len(), 3);
@@ -40,7 +40,7 @@ fn the_fixed_gain_bounces_into_a_limit_cycle() {
 
 #[test]
 fn the_adaptive_gain_settles_within_a_second_without_losing_contact() {
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let r = rise(plant);
         let settle = r.adaptive_settle_s.unwrap_or(f64::INFINITY);
         assert!(settle <= 1.0, "{plant:?}: within ±{} % only after {settle} s", 100.0 * BAND);
@@ -50,7 +50,7 @@ fn the_adaptive_gain_settles_within_a_second_without_losing_contact() {
 
 #[test]
 fn the_adaptive_gain_is_k0_over_the_estimated_stiffness() {
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let r = rise(plant);
         let (k, g) = (r.adaptive.last("estimate_n_per_rad"), r.adaptive.last("gain_rad_per_n"));
         assert!((k / 1400.0 - 1.0).abs() < 0.05, "{plant:?}: estimate {k} N/rad");
@@ -68,7 +68,7 @@ fn the_adaptive_gain_is_k0_over_the_estimated_stiffness() {
 
 #[test]
 fn with_the_papers_xi_the_adaptive_gain_does_not_settle_within_a_second() {
-    let r = Experiment::new(Seed1Plant::Printed, 0.997).unwrap().rise().unwrap();
+    let r = Experiment::new(Riko106Plant::Printed, 0.997).unwrap().rise().unwrap();
     assert!(r.fixed_losses_per_second.iter().all(|&n| n >= 1), "{:?}", r.fixed_losses_per_second);
     assert_eq!(r.adaptive.contact_losses(), 0);
     assert!(r.adaptive_settle_s.is_none_or(|s| s > 1.0), "{:?}", r.adaptive_settle_s);

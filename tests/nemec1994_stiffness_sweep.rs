@@ -7,11 +7,11 @@
 //! is 2.2 on the printed G(z), 2.9 on the joint).
 
 use forcectl_sim::scenario::stiffness::{SWEEP_FACTORS, XI};
-use forcectl_sim::scenario::{Experiment, Seed1Plant};
+use forcectl_sim::scenario::{Experiment, Riko106Plant};
 
 #[test]
 fn the_adaptive_loop_keeps_its_design_point_from_0_1_to_10_times() {
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let ex = Experiment::new(plant, XI).unwrap();
         let rows = ex.sweep(&SWEEP_FACTORS).unwrap();
         assert_eq!(rows.len(), 9);

@@ -5,7 +5,7 @@
 //! derivative of the noisy force makes PD the worst, "peaks up to 34 %
 //! higher" than P; PV damps a little; FF has the smallest error.
 //!
-//! Ours (`forcectl_sim::scenario::seed2::outer`, velocity loop with eq. 25's
+//! Ours (`forcectl_sim::scenario::ur3::outer`, velocity loop with eq. 25's
 //! integral, polymer plate, 60 s of stroke at 2 mm/s, Table 6's gains as
 //! printed, PD's derivative gain on the per-sample difference):
 //!
@@ -20,9 +20,9 @@
 //! error and the printed FF both give the UR3's velocity loop a
 //! proportional velocity gain near 10⁶ N s/m — an integrating loop.
 
-use forcectl_sim::scenario::seed2::Ur3;
-use forcectl_sim::scenario::seed2::outer::{Derivative, Law, OuterProtocol, run_outer};
-use forcectl_sim::scenario::seed2::paper::TABLE6;
+use forcectl_sim::scenario::ur3::Ur3;
+use forcectl_sim::scenario::ur3::outer::{Derivative, Law, OuterProtocol, run_outer};
+use forcectl_sim::scenario::ur3::paper::TABLE6;
 
 #[test]
 fn outer_laws_on_the_velocity_loop() {

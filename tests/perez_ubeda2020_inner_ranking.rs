@@ -10,7 +10,7 @@
 //! loop holds the force along the whole stroke on both materials (Fig. 8:
 //! the Jacobian transpose).
 //!
-//! Ours (`forcectl_sim::scenario::seed2::inner`, the end of the stroke, y =
+//! Ours (`forcectl_sim::scenario::ur3::inner`, the end of the stroke, y =
 //! 0.16 → 0.28 m at 1 mm/s, where `K_z` falls from 158 to 111 kN/m):
 //!
 //! - velocity loop (eq. 25's integral, Jacobian transpose; P law of Table
@@ -29,8 +29,8 @@
 //!   loop's moves by less than a fifth of that.
 
 use forcectl_sim::robot::ur3;
-use forcectl_sim::scenario::seed2::inner::{InnerProtocol, plate_sensitivity, run_inner};
-use forcectl_sim::scenario::seed2::{Loop, Ur3};
+use forcectl_sim::scenario::ur3::inner::{InnerProtocol, plate_sensitivity, run_inner};
+use forcectl_sim::scenario::ur3::{Loop, Ur3};
 
 #[test]
 fn inner_loop_ranking_along_the_stroke() {

@@ -13,7 +13,7 @@
 //!   holds `F_d`. On the position loops a P law alone cannot: a stable
 //!   gain is small (`K_pf` = 1e-4 m/N, loop gain `K̃_zz,eff K_pf` ≈ 0.04)
 //!   and leaves `K_pf/(K_pf + C_zz) F_d` ≈ 0.2 N (Tables 2–3; see
-//!   `tests/seed2_inner_loops.rs`). They get the P law plus the constant
+//!   `tests/perez_ubeda2020_inner_loops.rs`). They get the P law plus the constant
 //!   feed-forward that gives `F_d` at the start of the stroke on the
 //!   programmed surface, as a user tunes it on the robot (§6.2.2's constant
 //!   FF): eq. 53, `FF = C_zz(q₀)` (the loop's compliance along z at the
@@ -39,7 +39,7 @@
 use forcectl::OuterLawConfig;
 use rayon::prelude::*;
 
-use super::{Loop, Seed2Error, Stroke, Surface, Ur3, limits, on_normal, run};
+use super::{Loop, Stroke, Surface, Ur3, Ur3Error, limits, on_normal, run};
 use crate::env::geometry::Material;
 use crate::metrics::ForceMetrics;
 use crate::robot::ur3;
@@ -87,7 +87,7 @@ impl InnerProtocol {
     }
 
     /// The law of loop `l` on `material` (see the module docs).
-    pub fn law(&self, ur3: &Ur3, l: Loop, material: &Material) -> Result<OuterLawConfig<f64, 6>, Seed2Error> {
+    pub fn law(&self, ur3: &Ur3, l: Loop, material: &Material) -> Result<OuterLawConfig<f64, 6>, Ur3Error> {
         let q0 = ur3.joints(self.stroke.from, ur3::STROKE_Z)?;
         let c = ur3.compliance_z(l, &q0);
         let lim = limits(l);
@@ -184,7 +184,7 @@ pub fn segments(r: &TaskResult, n: usize) -> Vec<Segment> {
 
 /// The six runs of §6.1 (loops × plates, in [`Loop::SECTION_6_1`] ×
 /// [`PLATES`] order, plates inner), in parallel.
-pub fn run_inner(ur3: &Ur3, p: &InnerProtocol) -> Result<Vec<InnerRun>, Seed2Error> {
+pub fn run_inner(ur3: &Ur3, p: &InnerProtocol) -> Result<Vec<InnerRun>, Ur3Error> {
     let jobs: Vec<(usize, Loop, usize)> = Loop::SECTION_6_1
         .iter()
         .enumerate()
@@ -209,12 +209,7 @@ pub fn run_inner(ur3: &Ur3, p: &InnerProtocol) -> Result<Vec<InnerRun>, Seed2Err
 /// The mean force of loop `l` (with its §6.1 law) on the polymer plate at
 /// each of `heights` (m, relative to the programmed surface), over a 5 mm
 /// stroke at 1 mm/s from y = `p.stroke.from`.
-pub fn plate_sensitivity(
-    ur3: &Ur3,
-    p: &InnerProtocol,
-    l: Loop,
-    heights: &[f64],
-) -> Result<Vec<(f64, f64)>, Seed2Error> {
+pub fn plate_sensitivity(ur3: &Ur3, p: &InnerProtocol, l: Loop, heights: &[f64]) -> Result<Vec<(f64, f64)>, Ur3Error> {
     let stroke = Stroke { to: p.stroke.from + 0.005, ..p.stroke };
     let material = Material::POLYMER;
     let law = p.law(ur3, l, &material)?;
@@ -235,19 +230,14 @@ pub fn plate_sensitivity(
 /// threshold (unless the impact itself does, and then the re-approach
 /// rests at half of that). Returns the record and the phase machine's
 /// approach and re-approach speeds, m/s.
-pub fn p_velocity_stall(ur3: &Ur3, p: &InnerProtocol, seconds: f64) -> Result<(TaskResult, f64, f64), Seed2Error> {
+pub fn p_velocity_stall(ur3: &Ur3, p: &InnerProtocol, seconds: f64) -> Result<(TaskResult, f64, f64), Ur3Error> {
     velocity_stall(ur3, p, seconds, Loop::VelocityP)
 }
 
 /// [`p_velocity_stall`] on the velocity loop `l`: with [`Loop::Velocity`]
 /// (eq. 25's integral) the same approach pushes on to the contact
 /// threshold and the stroke starts.
-pub fn velocity_stall(
-    ur3: &Ur3,
-    p: &InnerProtocol,
-    seconds: f64,
-    l: Loop,
-) -> Result<(TaskResult, f64, f64), Seed2Error> {
+pub fn velocity_stall(ur3: &Ur3, p: &InnerProtocol, seconds: f64, l: Loop) -> Result<(TaskResult, f64, f64), Ur3Error> {
     let stroke = Stroke { to: p.stroke.from + 0.001, ..p.stroke };
     let law = OuterLawConfig::p(on_normal(p.kp_velocity), limits(l));
     let mut cfg = super::task_config(l, law, p.force_ref, &stroke);

@@ -20,7 +20,7 @@ use forcectl_sim::scenario::delay::{DelayMeasurement, measure_delay};
 use forcectl_sim::scenario::stiffness::{
     CHANGE_AT_NS, ChangeOutcome, Experiment, FALL_FACTOR, HELD_FORCE, RISE_FACTOR, TEST_FORCE, XI,
 };
-use forcectl_sim::scenario::{AdaptiveResult, GainMode, NOMINAL_STIFFNESS, RiseOutcome, Seed1Plant};
+use forcectl_sim::scenario::{AdaptiveResult, GainMode, NOMINAL_STIFFNESS, Riko106Plant, RiseOutcome};
 use forcectl_sim::sensor::ForceSensorConfig;
 
 use super::{Claim, Context, Row, Verdict};
@@ -67,8 +67,8 @@ pub(crate) const CLAIMS: [Claim; 10] = [
 /// Results shared between claims (the rise runs feed Fig. 5 and Fig. 6).
 #[derive(Default)]
 pub(crate) struct Cache {
-    experiments: Vec<(Seed1Plant, u64, Experiment)>,
-    rises: Vec<(Seed1Plant, u64, RiseOutcome)>,
+    experiments: Vec<(Riko106Plant, u64, Experiment)>,
+    rises: Vec<(Riko106Plant, u64, RiseOutcome)>,
     /// Bounce threshold of the split-timing joint at ξ = 0.997, over K_crit.
     joint_threshold: Option<Option<f64>>,
 }
@@ -77,12 +77,12 @@ fn joint_threshold(ctx: &mut Context) -> Result<Option<f64>, CliError> {
     if let Some(t) = ctx.cache.joint_threshold {
         return Ok(t);
     }
-    let t = bounce_threshold(Seed1Plant::Joint, PAPER_XI, 1.0, 2.0, 0.02)?;
+    let t = bounce_threshold(Riko106Plant::Joint, PAPER_XI, 1.0, 2.0, 0.02)?;
     ctx.cache.joint_threshold = Some(t);
     Ok(t)
 }
 
-fn experiment(ctx: &mut Context, plant: Seed1Plant, xi: f64) -> Result<Experiment, CliError> {
+fn experiment(ctx: &mut Context, plant: Riko106Plant, xi: f64) -> Result<Experiment, CliError> {
     let key = xi.to_bits();
     if let Some((_, _, e)) = ctx.cache.experiments.iter().find(|(p, k, _)| *p == plant && *k == key) {
         return Ok(*e);
@@ -92,7 +92,7 @@ fn experiment(ctx: &mut Context, plant: Seed1Plant, xi: f64) -> Result<Experimen
     Ok(e)
 }
 
-fn rise_outcome(ctx: &mut Context, plant: Seed1Plant, xi: f64) -> Result<RiseOutcome, CliError> {
+fn rise_outcome(ctx: &mut Context, plant: Riko106Plant, xi: f64) -> Result<RiseOutcome, CliError> {
     let key = xi.to_bits();
     if let Some((_, _, r)) = ctx.cache.rises.iter().find(|(p, k, _)| *p == plant && *k == key) {
         return Ok(r.clone());
@@ -103,10 +103,10 @@ fn rise_outcome(ctx: &mut Context, plant: Seed1Plant, xi: f64) -> Result<RiseOut
 }
 
 /// File-name tag of a plant.
-fn tag(plant: Seed1Plant) -> &'static str {
+fn tag(plant: Riko106Plant) -> &'static str {
     match plant {
-        Seed1Plant::Printed => "printed",
-        Seed1Plant::Joint => "joint",
+        Riko106Plant::Printed => "printed",
+        Riko106Plant::Joint => "joint",
     }
 }
 
@@ -144,7 +144,7 @@ fn half_unit(c: f64) -> f64 {
 
 /// The [`Tolerance`] of the paper's gains, from the printed `G(z)`.
 pub(crate) fn tolerance() -> Result<Tolerance, CliError> {
-    let tf = TfPlant::seed1().tf();
+    let tf = TfPlant::riko106().tf();
     let base = summarize(&ForceLoop::new(tf.clone(), NOMINAL_STIFFNESS, PAPER_XI)?, 0.5)?;
     let (mut dc, mut dd) = (0.0, 0.0);
     for which in 0..tf.num.len() + tf.den.len() {
@@ -207,7 +207,7 @@ pub(crate) fn judge_ratio(c: &LocusClaim, tol: &Tolerance) -> Verdict {
 /// The joint model of eq. 5–8 with the tracking feed-forward, seen through
 /// the anti-alias filter and a loop delay of `delay_ns`.
 pub(crate) fn joint_tf(params: &JointParams, delay_ns: u64) -> Result<DiscreteTf, CliError> {
-    Ok(joint_loop_tf(params, &ForcePath { delay_ns, ..ForcePath::seed1() })?)
+    Ok(joint_loop_tf(params, &ForcePath { delay_ns, ..ForcePath::riko106() })?)
 }
 
 fn root_locus(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
@@ -215,14 +215,15 @@ fn root_locus(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let tol = tolerance()?;
     let (lo, hi) = ratio_range(&tol);
     let mut rows = Vec::new();
-    let printed = measure_locus("printed G(z), K_se = 350 N/rad", TfPlant::seed1().tf(), NOMINAL_STIFFNESS, PAPER_XI)?;
+    let printed =
+        measure_locus("printed G(z), K_se = 350 N/rad", TfPlant::riko106().tf(), NOMINAL_STIFFNESS, PAPER_XI)?;
     let l = locus(&printed.lp, &printed.summary)?;
     ctx.write(
         "figures/fig2_root_locus_printed.svg",
         root_locus_svg(&l, "Fig. 2: root locus, printed G(z), K_se = 350 N/rad, xi = 0.997", 0.5)?.as_bytes(),
     )?;
     ctx.write("traces/fig2_root_locus_printed.csv", l.to_csv().as_bytes())?;
-    let ideal = Seed1Plant::joint_params();
+    let ideal = Riko106Plant::joint_params();
     let joint20 = measure_locus(
         "joint model of eq. 5-8 (K_ff = K_t/n, a/(s+a), ZOH), §3's 20 ms delay",
         joint_tf(&ideal, PAPER_DELAY_NS)?,
@@ -243,7 +244,7 @@ fn root_locus(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     )?;
     let table = measure_locus(
         "joint model with the table's K_v = 15900 as feed-forward, one sample of delay",
-        joint_tf(&JointParams::seed1(), 10_000_000)?,
+        joint_tf(&JointParams::riko106(), 10_000_000)?,
         NOMINAL_STIFFNESS,
         PAPER_XI,
     )?;
@@ -298,9 +299,9 @@ pub(crate) fn judge_filter(with: f64, without: f64) -> Verdict {
 
 fn antialias(_ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let id = "nz94.s2-antialias";
-    let ideal = Seed1Plant::joint_params();
+    let ideal = Riko106Plant::joint_params();
     let at = |a: f64| -> Result<f64, CliError> {
-        critical_gain(joint_loop_tf(&ideal, &ForcePath { antialias_pole: a, ..ForcePath::seed1() })?)
+        critical_gain(joint_loop_tf(&ideal, &ForcePath { antialias_pole: a, ..ForcePath::riko106() })?)
     };
     let (with, without) = (at(50.0)?, at(1e5)?);
     Ok(vec![Row::new(
@@ -374,7 +375,7 @@ pub(crate) fn critical_gain(tf: DiscreteTf) -> Result<f64, CliError> {
 
 fn smaller_delay(_ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let id = "nz94.s2.3-smaller-delay";
-    let ideal = Seed1Plant::joint_params();
+    let ideal = Riko106Plant::joint_params();
     let delays = [20_000_000, 10_000_000, 0];
     let mut critical = Vec::new();
     for d in delays {
@@ -536,7 +537,7 @@ fn rise(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let mut rows = Vec::new();
     let (k0, k1) = (NOMINAL_STIFFNESS, NOMINAL_STIFFNESS * RISE_FACTOR);
     for xi in [PAPER_XI, XI] {
-        for plant in Seed1Plant::ALL {
+        for plant in Riko106Plant::ALL {
             let r = rise_outcome(ctx, plant, xi)?;
             let t = if xi == XI { tag(plant).to_string() } else { format!("xi0.997_{}", tag(plant)) };
             let title =
@@ -562,7 +563,7 @@ fn rise(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     // What it takes to bounce at the paper's xi: the fixed loop passes its
     // critical gain once the rise exceeds K_crit/K_design (the gain enters
     // as K_f K_se), times where the split-timing joint really bounces.
-    let ex = experiment(ctx, Seed1Plant::Joint, PAPER_XI)?;
+    let ex = experiment(ctx, Riko106Plant::Joint, PAPER_XI)?;
     let threshold = joint_threshold(ctx)?;
     if let Some(t) = threshold {
         let need = t * ex.design.critical_gain / ex.design.gain;
@@ -593,7 +594,7 @@ fn estimated_gain(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let id = "nz94.fig6-estimated-gain";
     let mut rows = Vec::new();
     let truth = NOMINAL_STIFFNESS * RISE_FACTOR;
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let r = rise_outcome(ctx, plant, XI)?;
         let a = &r.adaptive;
         let gains = Panel {
@@ -664,7 +665,7 @@ pub(crate) fn judge_fall(c: &ChangeOutcome) -> Verdict {
 fn fall(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let id = "nz94.s2.3-stiffness-fall";
     let mut rows = Vec::new();
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let c = experiment(ctx, plant, XI)?.fall()?;
         let t = tag(plant);
         let title = format!(
@@ -728,7 +729,7 @@ pub(crate) fn judge_model_following(deviation: f64) -> Verdict {
 fn model_following(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let id = "nz94.eq17-model-following";
     let mut rows = Vec::new();
-    for plant in Seed1Plant::ALL {
+    for plant in Riko106Plant::ALL {
         let c = experiment(ctx, plant, XI)?.change(RISE_FACTOR)?;
         let (a, f) = (model_deviation(&c.nominal, &c.adaptive), model_deviation(&c.nominal, &c.fixed));
         rows.push(Row::new(

@@ -22,7 +22,7 @@
 use rayon::prelude::*;
 
 use super::outer::{Derivative, Law};
-use super::{Loop, PERIOD, START_HEIGHT, Seed2Error, Stroke, Surface, Ur3, run};
+use super::{Loop, PERIOD, START_HEIGHT, Stroke, Surface, Ur3, Ur3Error, run};
 use crate::env::geometry::{Material, Pad, series};
 use crate::metrics::ForceMetrics;
 use crate::robot::{Command, UR3_CARTESIAN_STIFFNESS};
@@ -121,7 +121,7 @@ pub fn position_only(
     depth: f64,
     force_ref: f64,
     seed: u64,
-) -> Result<TaskResult, Seed2Error> {
+) -> Result<TaskResult, Ur3Error> {
     let (mut cell, _) = ur3.cell(Loop::Velocity, surface, stroke.from, seed)?;
     let profile = SpeedProfile { speed: stroke.speed, acceleration: 0.1 };
     let line = stroke.line();
@@ -201,7 +201,7 @@ pub fn position_only(
 
 /// The runs of Table 8: PIV at each of [`PolishProtocol::forces`], then the
 /// position-only program, in parallel.
-pub fn run_polishing(ur3: &Ur3, p: &PolishProtocol) -> Result<Vec<PolishRun>, Seed2Error> {
+pub fn run_polishing(ur3: &Ur3, p: &PolishProtocol) -> Result<Vec<PolishRun>, Ur3Error> {
     let mut kinds: Vec<Polish> = p.forces.iter().map(|&f| Polish::Controlled(f)).collect();
     kinds.push(Polish::Uncontrolled(p.uncontrolled_force));
     kinds

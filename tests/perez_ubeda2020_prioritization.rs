@@ -26,8 +26,8 @@
 //!   for five of the six laws.
 
 use forcectl_sim::metrics::{TABLE7_PRINTED_WEIGHTS, TABLE7_WEIGHTS, weighted_total};
-use forcectl_sim::scenario::seed2::outer::{Law, paper_points};
-use forcectl_sim::scenario::seed2::paper::{
+use forcectl_sim::scenario::ur3::outer::{Law, paper_points};
+use forcectl_sim::scenario::ur3::paper::{
     TABLE6, TABLE7_CELLS, TABLE7_POINTS, TABLE7_TOTALS, TABLE8, expected_samples,
 };
 

@@ -1,6 +1,6 @@
 """Pérez-Ubeda et al.'s experiments on the simulated UR3 (Pérez-Ubeda et al. 2020, §6).
 
-Each function runs the Rust experiment of ``forcectl_sim::scenario::seed2``
+Each function runs the Rust experiment of ``forcectl_sim::scenario::ur3``
 (its runs in parallel, the GIL released) and returns its runs as
 :class:`TaskRun` frames with the force traces and the metrics:
 
@@ -319,7 +319,7 @@ def inner_loops(
         The UR3 model built in from ``models/`` was refused (only after an
         edit of those files).
     """
-    raw = _forcectl.seed2_inner(
+    raw = _forcectl.ur3_inner(
         protocol=protocol,
         stroke=stroke,
         plate_height=plate_height,
@@ -368,7 +368,7 @@ def outer_laws(
         The UR3 model built in from ``models/`` was refused (only after an
         edit of those files).
     """
-    raw = _forcectl.seed2_outer(protocol=protocol, stroke=stroke, material=material, force_ref=force_ref)
+    raw = _forcectl.ur3_outer(protocol=protocol, stroke=stroke, material=material, force_ref=force_ref)
     return OuterLaws([OuterRun(r) for r in raw])
 
 
@@ -417,7 +417,7 @@ def polishing(
         The UR3 model built in from ``models/`` was refused (only after an
         edit of those files).
     """
-    raw = _forcectl.seed2_polishing(
+    raw = _forcectl.ur3_polishing(
         protocol=protocol,
         stroke=stroke,
         forces=forces,

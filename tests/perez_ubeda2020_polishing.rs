@@ -5,7 +5,7 @@
 //! force is 31 % low (3.44 N) and varies more (0.59 N); friction makes F_y
 //! grow with F_z.
 //!
-//! Ours (`forcectl_sim::scenario::seed2::polishing`: the pad on an aluminium
+//! Ours (`forcectl_sim::scenario::ur3::polishing`: the pad on an aluminium
 //! plate 1 mm lower than programmed and tilted down 1 mm over the 0.2 m
 //! stroke, 2 mm/s): with force control the mean within 2 % of the
 //! reference and the standard deviation below the position-only run's;
@@ -13,8 +13,8 @@
 //! one at 5 N. The position-only program's depth is right: on the nominal
 //! plate it presses with 5 N within 2 %.
 
-use forcectl_sim::scenario::seed2::polishing::{Polish, PolishProtocol, position_only, pressing_depth, run_polishing};
-use forcectl_sim::scenario::seed2::{Stroke, Surface, Ur3};
+use forcectl_sim::scenario::ur3::polishing::{Polish, PolishProtocol, position_only, pressing_depth, run_polishing};
+use forcectl_sim::scenario::ur3::{Stroke, Surface, Ur3};
 
 #[test]
 fn polishing_with_and_without_force_control() {

@@ -257,7 +257,7 @@ pub const TABLE8: [Table8Row; 3] = [
 /// 26.2.17, absolute error below 7.5e-8).
 ///
 /// ```
-/// use forcectl_sim::scenario::seed2::paper::normal_cdf;
+/// use forcectl_sim::scenario::ur3::paper::normal_cdf;
 /// assert!((normal_cdf(0.0) - 0.5).abs() < 1e-7);
 /// assert!((normal_cdf(1.96) - 0.975).abs() < 1e-4);
 /// assert!((normal_cdf(-1.0) - 0.158_655).abs() < 1e-6);

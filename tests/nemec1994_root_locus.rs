@@ -8,8 +8,8 @@
 //! 0.06); the gains themselves are 1.70 times the printed ones.
 
 use forcectl_sim::design::{C64, ForceLoop, ForcePath, GainSearch, joint_loop_tf};
-use forcectl_sim::plant::{JointParams, SEED1_G_DEN, SEED1_G_NUM, TfPlant};
-use forcectl_sim::scenario::{NOMINAL_STIFFNESS, Seed1Plant, design_tf};
+use forcectl_sim::plant::{JointParams, RIKO106_G_DEN, RIKO106_G_NUM, TfPlant};
+use forcectl_sim::scenario::{NOMINAL_STIFFNESS, Riko106Plant, design_tf};
 
 const XI: f64 = 0.997;
 /// The printed gains and the band their rounding allows for the ratio: the
@@ -19,7 +19,7 @@ const PAPER_DESIGN: f64 = 0.06;
 const RATIO_BAND: (f64, f64) = (PAPER_CRITICAL / 0.065, PAPER_CRITICAL / 0.055);
 
 fn printed(k_se: f64) -> ForceLoop {
-    ForceLoop::new(TfPlant::seed1().tf(), k_se, XI).unwrap()
+    ForceLoop::new(TfPlant::riko106().tf(), k_se, XI).unwrap()
 }
 
 /// Whether a pole lies on the constant-damping contour of `zeta`:
@@ -35,7 +35,7 @@ fn printed_g_critical_gain_has_its_closed_form_and_is_not_the_papers() {
     // (1 − z⁻¹) D + K K_se (1 − ξ z⁻¹) N vanishes for
     // K = −2 D(−1) / (K_se (1 + ξ) N(−1)).
     let at_minus_one = |c: &[f64]| c.iter().enumerate().map(|(i, v)| v * (-1f64).powi(i as i32)).sum::<f64>();
-    let closed = -2.0 * at_minus_one(&SEED1_G_DEN) / (NOMINAL_STIFFNESS * (1.0 + XI) * at_minus_one(&SEED1_G_NUM));
+    let closed = -2.0 * at_minus_one(&RIKO106_G_DEN) / (NOMINAL_STIFFNESS * (1.0 + XI) * at_minus_one(&RIKO106_G_NUM));
     let k = printed(NOMINAL_STIFFNESS).critical_gain(&GainSearch::default()).unwrap();
     assert!((k / closed - 1.0).abs() < 1e-8, "{k} vs {closed}");
     // Documented difference: 1.70 times the printed 0.132.
@@ -79,13 +79,13 @@ fn the_joint_model_does_not_reproduce_fig_2() {
     // less gain than the paper prints, and its ratio is outside the band;
     // with the table's feed-forward 15900 it is unstable above ~6e-6 rad/N.
     let lp =
-        ForceLoop::new(design_tf(&Seed1Plant::Joint.step_plant(), NOMINAL_STIFFNESS).unwrap(), NOMINAL_STIFFNESS, XI)
+        ForceLoop::new(design_tf(&Riko106Plant::Joint.step_plant(), NOMINAL_STIFFNESS).unwrap(), NOMINAL_STIFFNESS, XI)
             .unwrap();
     let search = GainSearch::default();
     let (kc, kz) = (lp.critical_gain(&search).unwrap(), lp.gain_for_damping(0.5, &search).unwrap());
     assert!(PAPER_CRITICAL / kc > 20.0, "{kc}");
     assert!(kc / kz > RATIO_BAND.1, "ratio {}", kc / kz);
-    let table = joint_loop_tf(&JointParams::seed1(), &ForcePath::seed1()).unwrap();
+    let table = joint_loop_tf(&JointParams::riko106(), &ForcePath::riko106()).unwrap();
     let k15900 = ForceLoop::new(table, NOMINAL_STIFFNESS, XI).unwrap().critical_gain(&search).unwrap();
     assert!(k15900 < 1e-5, "{k15900}");
 }

@@ -1,14 +1,14 @@
-//! Pérez-Ubeda et al.'s experiments on the simulated UR3 (`forcectl_sim::scenario::seed2`):
+//! Pérez-Ubeda et al.'s experiments on the simulated UR3 (`forcectl_sim::scenario::ur3`):
 //! the inner loops (§6.1), the outer laws (§6.2) and polishing (§6.3), each
 //! run in Rust with the GIL released (the runs of one experiment in
 //! parallel), returned as dicts of NumPy columns and metrics.
 
 use forcectl_sim::env::geometry::Material;
-use forcectl_sim::scenario::seed2::inner::{InnerProtocol, run_inner};
-use forcectl_sim::scenario::seed2::outer::{Derivative, OuterProtocol, run_outer};
-use forcectl_sim::scenario::seed2::polishing::{Polish, PolishProtocol, run_polishing};
-use forcectl_sim::scenario::seed2::{PICK_BAND, Seed2Error, Stroke, Ur3};
 use forcectl_sim::scenario::task::{Outcome, TaskEventKind, TaskResult};
+use forcectl_sim::scenario::ur3::inner::{InnerProtocol, run_inner};
+use forcectl_sim::scenario::ur3::outer::{Derivative, OuterProtocol, run_outer};
+use forcectl_sim::scenario::ur3::polishing::{Polish, PolishProtocol, run_polishing};
+use forcectl_sim::scenario::ur3::{PICK_BAND, Stroke, Ur3, Ur3Error};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -17,12 +17,12 @@ use pyo3::types::{PyDict, PyList};
 use crate::errors::{self, IntoPy};
 use crate::metrics;
 
-impl<T> IntoPy<T> for Result<T, Seed2Error> {
+impl<T> IntoPy<T> for Result<T, Ur3Error> {
     fn py_err(self, py: Python<'_>) -> PyResult<T> {
         self.map_err(|e| match e {
-            Seed2Error::Model(m) => errors::model(py, &m),
-            Seed2Error::Config(c) => errors::config(py, &c),
-            Seed2Error::Reach { y, error } => {
+            Ur3Error::Model(m) => errors::model(py, &m),
+            Ur3Error::Config(c) => errors::config(py, &c),
+            Ur3Error::Reach { y, error } => {
                 errors::argument(py, "Stroke", "y", y, &format!("is out of the UR3's reach ({error})"))
             }
         })
@@ -116,7 +116,7 @@ fn load(py: Python<'_>) -> PyResult<Ur3> {
 #[pyfunction]
 #[pyo3(signature = (*, protocol = "quick", stroke = None, plate_height = 0.0, kp_position = None, kp_velocity = None, force_ref = None, segments = None))]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn seed2_inner<'py>(
+pub(crate) fn ur3_inner<'py>(
     py: Python<'py>,
     protocol: &str,
     stroke: Option<(f64, f64, f64)>,
@@ -127,7 +127,7 @@ pub(crate) fn seed2_inner<'py>(
     segments: Option<usize>,
 ) -> PyResult<Bound<'py, PyList>> {
     let b = "InnerProtocol";
-    let base = match length(protocol, "seed2_inner")? {
+    let base = match length(protocol, "ur3_inner")? {
         Length::Quick => InnerProtocol::quick(),
         Length::Full => InnerProtocol::full(),
     };
@@ -151,7 +151,7 @@ pub(crate) fn seed2_inner<'py>(
         d.set_item("loop_name", r.l.name())?;
         d.set_item("plate", r.plate)?;
         let seg = PyDict::new(py);
-        let col = |f: fn(&forcectl_sim::scenario::seed2::inner::Segment) -> f64| {
+        let col = |f: fn(&forcectl_sim::scenario::ur3::inner::Segment) -> f64| {
             PyArray1::from_vec(py, r.segments.iter().map(f).collect())
         };
         seg.set_item("y", col(|s| s.y))?;
@@ -171,7 +171,7 @@ pub(crate) fn seed2_inner<'py>(
 /// Table 6's gains on the velocity loop, then PD with `K_df` as printed.
 #[pyfunction]
 #[pyo3(signature = (*, protocol = "quick", stroke = None, material = "polymer", force_ref = None))]
-pub(crate) fn seed2_outer<'py>(
+pub(crate) fn ur3_outer<'py>(
     py: Python<'py>,
     protocol: &str,
     stroke: Option<(f64, f64, f64)>,
@@ -179,7 +179,7 @@ pub(crate) fn seed2_outer<'py>(
     force_ref: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
     let b = "OuterProtocol";
-    let base = match length(protocol, "seed2_outer")? {
+    let base = match length(protocol, "ur3_outer")? {
         Length::Quick => OuterProtocol::quick(),
         Length::Full => OuterProtocol::full(),
     };
@@ -214,7 +214,7 @@ pub(crate) fn seed2_outer<'py>(
 /// and the position-only program.
 #[pyfunction]
 #[pyo3(signature = (*, protocol = "quick", stroke = None, forces = None, uncontrolled_force = None, height = None, slope = None))]
-pub(crate) fn seed2_polishing<'py>(
+pub(crate) fn ur3_polishing<'py>(
     py: Python<'py>,
     protocol: &str,
     stroke: Option<(f64, f64, f64)>,
@@ -224,7 +224,7 @@ pub(crate) fn seed2_polishing<'py>(
     slope: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
     let b = "PolishProtocol";
-    let base = match length(protocol, "seed2_polishing")? {
+    let base = match length(protocol, "ur3_polishing")? {
         Length::Quick => PolishProtocol::quick(),
         Length::Full => PolishProtocol::full(),
     };

@@ -12,14 +12,14 @@ use std::fmt::Write as _;
 
 use forcectl_sim::metrics::{Criterion, ForceMetrics, TABLE7_PRINTED_WEIGHTS, TABLE7_WEIGHTS, weighted_total};
 use forcectl_sim::robot::{UR3_CARTESIAN_DAMPING, ur3};
-use forcectl_sim::scenario::seed2::inner::{InnerProtocol, InnerRun, plate_sensitivity, run_inner, velocity_stall};
-use forcectl_sim::scenario::seed2::outer::{Derivative, Law, OuterProtocol, OuterRun, paper_points, run_outer};
-use forcectl_sim::scenario::seed2::paper::{TABLE6, TABLE7_POINTS, TABLE7_TOTALS, TABLE8, Table6Row};
-use forcectl_sim::scenario::seed2::polishing::{
+use forcectl_sim::scenario::task::TaskResult;
+use forcectl_sim::scenario::ur3::inner::{InnerProtocol, InnerRun, plate_sensitivity, run_inner, velocity_stall};
+use forcectl_sim::scenario::ur3::outer::{Derivative, Law, OuterProtocol, OuterRun, paper_points, run_outer};
+use forcectl_sim::scenario::ur3::paper::{TABLE6, TABLE7_POINTS, TABLE7_TOTALS, TABLE8, Table6Row};
+use forcectl_sim::scenario::ur3::polishing::{
     Polish, PolishProtocol, PolishRun, position_only, pressing_depth, run_polishing,
 };
-use forcectl_sim::scenario::seed2::{Loop, Seed2Error, Surface, Ur3};
-use forcectl_sim::scenario::task::TaskResult;
+use forcectl_sim::scenario::ur3::{Loop, Surface, Ur3, Ur3Error};
 use plotters::style::RGBColor;
 
 use super::{Claim, Context, Row, Verdict};
@@ -48,9 +48,9 @@ const GREEN: RGBColor = RGBColor(40, 150, 60);
 const PURPLE: RGBColor = RGBColor(140, 60, 170);
 const GREY: RGBColor = RGBColor(120, 120, 120);
 
-fn sim(e: Seed2Error) -> CliError {
+fn sim(e: Ur3Error) -> CliError {
     match e {
-        Seed2Error::Config(c) => CliError::Config(c),
+        Ur3Error::Config(c) => CliError::Config(c),
         other => CliError::Usage(format!("the UR3 experiment: {other}")),
     }
 }
@@ -120,7 +120,7 @@ fn tables(_ctx: &mut Context) -> Result<Vec<Row>, CliError> {
         "printed and derived steady state within 1 % (both exact at rest)",
         format!(
             "K~_zz = {k_printed:.0} N/m, 1/(K~^-1)_zz = {k_derived:.0} N/m (the plane leaves x, y and the rotations \
-             free): printed {printed:.2} N, derived {derived:.2} N (simulated: tests/seed2_inner_loops.rs)"
+             free): printed {printed:.2} N, derived {derived:.2} N (simulated: tests/perez_ubeda2020_inner_loops.rs)"
         ),
         judge_printed_form(printed, derived),
     )])
@@ -940,7 +940,7 @@ fn polishing(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let nominal = Surface { height: 0.0, slope: 0.0, ..p.surface };
     let on_nominal = position_only(&ur3, &nominal, &p.stroke, pressing_depth(&nominal, 5.0), 5.0, 300)
         .map_err(sim)?
-        .tracking_metrics(forcectl_sim::scenario::seed2::PICK_BAND);
+        .tracking_metrics(forcectl_sim::scenario::ur3::PICK_BAND);
     for (m, plate) in [(wm, setup.as_str()), (on_nominal, "the nominal plate where the program was set (no error)")] {
         rows.push(Row::new(
             id,
@@ -977,7 +977,7 @@ fn polishing(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     Ok(rows)
 }
 
-fn table8_text(r: &forcectl_sim::scenario::seed2::paper::Table8Row) -> String {
+fn table8_text(r: &forcectl_sim::scenario::ur3::paper::Table8Row) -> String {
     format!("mean {:.4} N, std {:.4} N, error {:.2} %", r.mean, r.std, r.error_pct)
 }
 
