@@ -23,7 +23,6 @@ mod metrics;
 mod model;
 mod phase;
 mod pickle;
-mod seed2;
 mod sim;
 mod stiffness;
 mod sweep;
