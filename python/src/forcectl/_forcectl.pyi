@@ -64,7 +64,7 @@ __all__ = [
 
 __version__: str
 
-#: The trace columns of a contact task (``perez_ubeda2020_*``'s ``columns``), in order.
+#: The trace columns of a contact task (``ur3_*``'s ``columns``), in order.
 TASK_COLUMNS: Tuple[str, ...]
 #: The trace columns of an adaptive run (``stiffness_change``'s ``columns``).
 ADAPTIVE_COLUMNS: Tuple[str, ...]
@@ -742,7 +742,7 @@ class TfPlant:
 
     def __new__(cls, num: npt.ArrayLike, den: npt.ArrayLike, period: float = 0.01) -> "TfPlant": ...
     @staticmethod
-    def nemec1994() -> "TfPlant":
+    def riko106() -> "TfPlant":
         """Nemec & Zlajpah's printed reduced ``G(z)`` at 10 ms (from ``q_d`` to the filtered position, rad/rad)."""
     def step(self, u: float) -> float:
         """One period: takes ``u(k)``, returns ``y(k)``."""

@@ -27,6 +27,10 @@ use super::Verdict::Pass;
 use super::nemec1994::{self, PAPER_XI};
 use super::perez_ubeda2020;
 
+/// The verdict is no longer PASS: DIFFERS, or NOT MEASURED where the
+/// mechanism switched off stops the run before the part the claim is about
+/// (the reversed FSEL loses the contact; the P velocity loop never starts
+/// the stroke).
 fn differs(v: &super::Verdict) -> bool {
     *v != Pass
 }

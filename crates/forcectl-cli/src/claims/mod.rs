@@ -46,6 +46,10 @@ pub(crate) enum Verdict {
     Pass,
     /// Ours differs; the reason in one line.
     Differs(String),
+    /// The run the row judges gave no measurement (it faulted, or never
+    /// reached the part of the task the claim is about): not a comparison,
+    /// so neither PASS nor DIFFERS. The reason in one line.
+    NotMeasured(String),
 }
 
 impl Verdict {
@@ -54,12 +58,18 @@ impl Verdict {
         match self {
             Verdict::Pass => "PASS".into(),
             Verdict::Differs(why) => format!("DIFFERS: {why}"),
+            Verdict::NotMeasured(why) => format!("NOT MEASURED: {why}"),
         }
     }
 
     /// PASS if `ok`, else DIFFERS with `why`.
     pub(crate) fn check(ok: bool, why: impl Into<String>) -> Self {
         if ok { Verdict::Pass } else { Verdict::Differs(why.into()) }
+    }
+
+    /// The verdict of a run that measured nothing, with why.
+    pub(crate) fn not_measured(why: impl Into<String>) -> Self {
+        Verdict::NotMeasured(why.into())
     }
 }
 
@@ -188,10 +198,11 @@ pub(crate) fn table_text(rows: &[Row]) -> String {
     s
 }
 
-/// `PASS` and `DIFFERS` counts of `rows`.
-pub(crate) fn counts(rows: &[Row]) -> (usize, usize) {
+/// `PASS`, `DIFFERS` and `NOT MEASURED` counts of `rows`.
+pub(crate) fn counts(rows: &[Row]) -> (usize, usize, usize) {
     let pass = rows.iter().filter(|r| r.verdict == Verdict::Pass).count();
-    (pass, rows.len() - pass)
+    let unmeasured = rows.iter().filter(|r| matches!(r.verdict, Verdict::NotMeasured(_))).count();
+    (pass, rows.len() - pass - unmeasured, unmeasured)
 }
 
 /// The table as Markdown.
@@ -219,6 +230,7 @@ pub(crate) fn table_csv(rows: &[Row]) -> String {
         let (v, why) = match &r.verdict {
             Verdict::Pass => ("PASS", ""),
             Verdict::Differs(w) => ("DIFFERS", w.as_str()),
+            Verdict::NotMeasured(w) => ("NOT MEASURED", w.as_str()),
         };
         let _ = writeln!(
             s,

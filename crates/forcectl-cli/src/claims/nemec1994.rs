@@ -919,7 +919,7 @@ pub(crate) fn true_flat_mean(r: &CellRun, f9: &Fig9) -> f64 {
 pub(crate) fn judge_calibrated(true_mean: Option<f64>) -> Verdict {
     match true_mean {
         Some(m) => Verdict::check((m - 70.0).abs() <= 1.5, format!("the true force is {m:.2} N")),
-        None => Verdict::Differs("the run faulted or never crossed the bump".into()),
+        None => Verdict::not_measured("the run faulted or never crossed the bump"),
     }
 }
 
@@ -932,7 +932,7 @@ pub(crate) fn judge_constant_force(f: Option<&Fig9>) -> Verdict {
             f.metrics.band_outside <= 3.0,
             format!("|F - 70| up to {:.1} N outside the shape change", f.metrics.band_outside),
         ),
-        None => Verdict::Differs("the run faulted or never crossed the bump".into()),
+        None => Verdict::not_measured("the run faulted or never crossed the bump"),
     }
 }
 
@@ -945,7 +945,7 @@ pub(crate) fn judge_tracks_change(f: Option<&Fig9>) -> Verdict {
             f.metrics.peak_inside <= 10.0 && f.metrics.recovery.is_some_and(|r| r <= 0.5),
             "more than 10 N off, or not back within 3 N 0.5 s after the bump",
         ),
-        None => Verdict::Differs("the run faulted or never crossed the bump".into()),
+        None => Verdict::not_measured("the run faulted or never crossed the bump"),
     }
 }
 

@@ -775,7 +775,7 @@ pub(crate) fn late_error_pct(r: &TaskResult, f_ref: f64) -> Option<f64> {
 pub(crate) fn judge_small_error(m: Option<ForceMetrics>) -> Verdict {
     match m {
         Some(m) => Verdict::check(m.error_pct <= 0.3, format!("error {:.2} %", m.error_pct)),
-        None => Verdict::Differs("the stroke never started".into()),
+        None => Verdict::not_measured("the stroke never started"),
     }
 }
 
@@ -785,7 +785,7 @@ pub(crate) fn judge_pv(pv: Option<ForceMetrics>, p: Option<ForceMetrics>) -> Ver
             let r = 1.0 - v.below as f64 / p.below as f64;
             Verdict::check((0.2..=0.4).contains(&r), format!("{:.0} % fewer picks below 4 N", 100.0 * r))
         }
-        _ => Verdict::Differs("no picks below 4 N for P, or a stroke never started".into()),
+        _ => Verdict::not_measured("no picks below 4 N for P, or a stroke never started"),
     }
 }
 
@@ -795,7 +795,7 @@ pub(crate) fn judge_pd(pd: Option<ForceMetrics>, p: Option<ForceMetrics>, pv: Op
             d.std > p.std && d.std > v.std && d.max > p.max && d.max > v.max,
             "PD is not worse than P and PV",
         ),
-        _ => Verdict::Differs("a stroke never started".into()),
+        _ => Verdict::not_measured("a stroke never started"),
     }
 }
 
@@ -806,7 +806,7 @@ pub(crate) fn judge_ff(pff: Option<ForceMetrics>, p: Option<ForceMetrics>) -> Ve
             "on an integrating velocity loop a constant FF biases the force by FF f_d/K_pf (+0.1 %) and cannot \
              cancel an error",
         ),
-        _ => Verdict::Differs("a stroke never started".into()),
+        _ => Verdict::not_measured("a stroke never started"),
     }
 }
 
@@ -817,7 +817,7 @@ pub(crate) fn judge_integral(pi: Option<ForceMetrics>, piv: Option<ForceMetrics>
             "the integrator (zero at 0.1 rad/s) on a loop that already integrates adds a slow mode: the error is \
              the stroke's start not yet recovered (compare the second half)",
         ),
-        _ => Verdict::Differs("a stroke never started".into()),
+        _ => Verdict::not_measured("a stroke never started"),
     }
 }
 
@@ -830,7 +830,7 @@ pub(crate) fn judge_spread(pi: Option<ForceMetrics>, piv: Option<ForceMetrics>, 
                 "the spread is the friction-driven vibration of the sliding probe, the same for every law",
             )
         }
-        _ => Verdict::Differs("a stroke never started".into()),
+        _ => Verdict::not_measured("a stroke never started"),
     }
 }
 
@@ -995,7 +995,7 @@ pub(crate) fn judge_controlled(m: Option<ForceMetrics>, without: Option<ForceMet
             m.error_pct <= 1.0 && without.is_some_and(|w| m.std < w.std),
             "error above 1 %, or a std not below the uncontrolled run's",
         ),
-        None => Verdict::Differs("no stroke".into()),
+        None => Verdict::not_measured("no stroke"),
     }
 }
 
@@ -1005,7 +1005,7 @@ pub(crate) fn judge_uncontrolled(m: Option<ForceMetrics>) -> Verdict {
             m.error_pct > 20.0,
             format!("error {:.2} %: where the program's plate is right, position control holds the force", m.error_pct),
         ),
-        None => Verdict::Differs("no stroke".into()),
+        None => Verdict::not_measured("no stroke"),
     }
 }
 

@@ -26,10 +26,10 @@ pub(crate) fn run(args: &ReproduceArgs) -> Result<(), CliError> {
     let files = ctx.written().len();
     let out = staging.commit()?;
     print!("{}", table_text(&rows));
-    let (pass, differs) = counts(&rows);
-    println!("\n{} rows: {pass} PASS, {differs} DIFFERS", rows.len());
+    let (pass, differs, unmeasured) = counts(&rows);
+    println!("\n{} rows: {pass} PASS, {differs} DIFFERS, {unmeasured} NOT MEASURED", rows.len());
     eprintln!(
-        "{} claims, {} rows ({pass} PASS, {differs} DIFFERS); {files} files in {} ({:.1} s)",
+        "{} claims, {} rows ({pass} PASS, {differs} DIFFERS, {unmeasured} NOT MEASURED); {files} files in {} ({:.1} s)",
         claims.len(),
         rows.len(),
         out.display(),
