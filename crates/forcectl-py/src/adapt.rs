@@ -3,11 +3,14 @@
 
 use forcectl::adapt::{AdaptiveGain, AdaptiveGainConfig, Forgetting, StiffnessEstimator, StiffnessEstimatorConfig};
 use numpy::PyArray1;
+use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::axes::{by_axes, new_axes, on_axes};
 use crate::conv::{self, Flags, Floats};
 use crate::errors::IntoPy;
+use crate::pickle::{self, Rest};
 
 by_axes!(EstimatorAxes, StiffnessEstimator);
 by_axes!(GainAxes, AdaptiveGain);
@@ -71,6 +74,19 @@ fn estimator_new<const N: usize>(py: Python<'_>, a: &EstimatorArgs) -> PyResult<
 #[derive(Clone)]
 pub(crate) struct PyStiffnessEstimator {
     pub(crate) inner: EstimatorAxes,
+    /// Made, reset, or stepped since.
+    rest: Rest<()>,
+}
+
+impl PyStiffnessEstimator {
+    /// A copy reset (`StiffnessEstimator::reset`, arming kept): what a
+    /// controller takes from the estimator it is given is its configuration
+    /// and arming, which the copy pickles.
+    pub(crate) fn at_rest(&self) -> Self {
+        let mut inner = self.inner.clone();
+        on_axes!(EstimatorAxes, &mut inner, e => e.reset());
+        Self { inner, rest: Rest::Reset(()) }
+    }
 }
 
 #[pymethods]
@@ -130,7 +146,7 @@ impl PyStiffnessEstimator {
         if armed {
             on_axes!(EstimatorAxes, &mut inner, e => e.arm());
         }
-        Ok(Self { inner })
+        Ok(Self { inner, rest: Rest::Made })
     }
 
     #[pyo3(signature = (force, position, in_contact = Flags::one(true)))]
@@ -145,6 +161,7 @@ impl PyStiffnessEstimator {
             let f = conv::vector_of(py, &force, EST, "force")?;
             let x = conv::vector_of(py, &position, EST, "position")?;
             let c = conv::flags_of(py, &in_contact, EST, "in_contact")?;
+            self.rest = Rest::Moved;
             Ok(conv::array1(py, &e.step(&f, &x, &c)))
         })
     }
@@ -168,6 +185,9 @@ impl PyStiffnessEstimator {
                 Some(c) => conv::flag_series(c, f.len(), EST, "in_contact")?,
                 None => vec![[true; _]; f.len()],
             };
+            if !f.is_empty() {
+                self.rest = Rest::Moved;
+            }
             let out: Vec<_> = (0..f.len()).map(|k| e.step(&f[k], &x[k], &c[k])).collect();
             conv::rows(py, &out, true)
         })
@@ -182,7 +202,8 @@ impl PyStiffnessEstimator {
     }
 
     fn reset(&mut self) {
-        on_axes!(EstimatorAxes, &mut self.inner, e => e.reset())
+        on_axes!(EstimatorAxes, &mut self.inner, e => e.reset());
+        self.rest = Rest::Reset(());
     }
 
     #[getter]
@@ -230,6 +251,57 @@ impl PyStiffnessEstimator {
             "StiffnessEstimator(estimate={:?}, armed={})", e.estimate().as_slice(), e.is_armed()
         ))
     }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the estimator's configuration (`StiffnessEstimator::config`:
+    /// period, filter, forgetting, bounds, initial values, excitation
+    /// threshold, `min_updates`) and whether it is armed; a reset estimator
+    /// is reset again by `__setstate__`. Only an estimator at rest pickles
+    /// (made or `reset`, not stepped since): the copy then estimates as the
+    /// original, bit for bit. A stepped estimator's filters and RLS state
+    /// have no setter, so it refuses rather than come back at rest.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let state = this.rest.state(EST, "reset()")?.map(|()| true);
+        let kwargs = PyDict::new(py);
+        on_axes!(EstimatorAxes, &this.inner, e => {
+            let c = e.config();
+            // `nominal` and `velocity_threshold` only seed the fields given
+            // next; the threshold is the excitation threshold itself.
+            kwargs.set_item("nominal", c.initial_estimate.as_slice())?;
+            kwargs.set_item("velocity_threshold", c.excitation_threshold.as_slice())?;
+            kwargs.set_item("period", c.period)?;
+            kwargs.set_item("filter_time_constant", c.filter_time_constant)?;
+            match c.forgetting {
+                Forgetting::Constant { lambda } => kwargs.set_item("forgetting", lambda)?,
+                Forgetting::Variable { sigma0, lambda_min } => {
+                    kwargs.set_item("forgetting", lambda_min)?;
+                    kwargs.set_item("sigma0", sigma0.as_slice())?;
+                }
+            }
+            for (name, v) in [
+                ("initial_estimate", &c.initial_estimate),
+                ("estimate_min", &c.estimate_min),
+                ("estimate_max", &c.estimate_max),
+                ("initial_covariance", &c.initial_covariance),
+                ("covariance_min", &c.covariance_min),
+                ("covariance_max", &c.covariance_max),
+            ] {
+                kwargs.set_item(name, v.as_slice())?;
+            }
+            kwargs.set_item("min_updates", c.min_updates)?;
+            kwargs.set_item("armed", e.is_armed())?;
+        });
+        pickle::by_keywords(slf.as_any(), &kwargs, state.into_bound_py_any(py)?)
+    }
+
+    /// Repeats the `reset()` pickled by `__reduce__`.
+    fn __setstate__(&mut self, state: Option<bool>) {
+        if state == Some(true) {
+            self.reset();
+        }
+    }
 }
 
 fn gain_new<const N: usize>(
@@ -253,6 +325,18 @@ fn gain_new<const N: usize>(
 #[derive(Clone)]
 pub(crate) struct PyAdaptiveGain {
     pub(crate) inner: GainAxes,
+    /// Made or reset (the same state), or stepped since.
+    rest: Rest<()>,
+}
+
+impl PyAdaptiveGain {
+    /// A copy reset (`AdaptiveGain::reset`): what a controller takes from
+    /// the gain it is given is its configuration, which the copy pickles.
+    pub(crate) fn at_rest(&self) -> Self {
+        let mut inner = self.inner.clone();
+        on_axes!(GainAxes, &mut inner, g => g.reset());
+        Self { inner, rest: Rest::Made }
+    }
 }
 
 #[pymethods]
@@ -265,7 +349,8 @@ impl PyAdaptiveGain {
             GAIN,
             &[("k0", &k0.0), ("gain_min", &gain_min.0), ("gain_max", &gain_max.0), ("initial_gain", &initial_gain.0)],
         )?;
-        Ok(Self { inner: new_axes!(GainAxes, n, gain_new(py, &k0, &gain_min, &gain_max, &initial_gain)) })
+        let inner = new_axes!(GainAxes, n, gain_new(py, &k0, &gain_min, &gain_max, &initial_gain));
+        Ok(Self { inner, rest: Rest::Made })
     }
 
     #[pyo3(signature = (estimate, has_data = Flags::one(true)))]
@@ -273,6 +358,7 @@ impl PyAdaptiveGain {
         on_axes!(GainAxes, &mut self.inner, g => {
             let k = conv::vector_of(py, &estimate, GAIN, "estimate")?;
             let d = conv::flags_of(py, &has_data, GAIN, "has_data")?;
+            self.rest = Rest::Moved;
             Ok(conv::array1(py, &g.step(&k, &d)))
         })
     }
@@ -290,13 +376,18 @@ impl PyAdaptiveGain {
                 Some(d) => conv::flag_series(d, k.len(), GAIN, "has_data")?,
                 None => vec![[true; _]; k.len()],
             };
+            if !k.is_empty() {
+                self.rest = Rest::Moved;
+            }
             let out: Vec<_> = (0..k.len()).map(|i| g.step(&k[i], &d[i])).collect();
             conv::rows(py, &out, true)
         })
     }
 
     fn reset(&mut self) {
-        on_axes!(GainAxes, &mut self.inner, g => g.reset())
+        on_axes!(GainAxes, &mut self.inner, g => g.reset());
+        // `AdaptiveGain::reset` returns to the state `new` starts in.
+        self.rest = Rest::Made;
     }
 
     #[getter]
@@ -316,5 +407,25 @@ impl PyAdaptiveGain {
 
     fn __repr__(&self) -> String {
         on_axes!(GainAxes, &self.inner, g => format!("AdaptiveGain(gain={:?})", g.gain().as_slice()))
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the configuration (`AdaptiveGain::config`: `K_0`, the clamps,
+    /// the initial gain). Only a gain at rest pickles (made or `reset`, not
+    /// stepped since): the copy then steps as the original, bit for bit. The
+    /// last gain and saturation flags of a stepped one have no setter, so it
+    /// refuses rather than come back at rest.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        this.rest.state(GAIN, "reset()")?;
+        let kwargs = PyDict::new(py);
+        on_axes!(GainAxes, &this.inner, g => {
+            let c = g.config();
+            for (name, v) in [("k0", &c.k0), ("gain_min", &c.gain_min), ("gain_max", &c.gain_max), ("initial_gain", &c.initial_gain)] {
+                kwargs.set_item(name, v.as_slice())?;
+            }
+        });
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }

@@ -3,16 +3,19 @@
 //! UR3 of `models/`), optionally pressing its ball tool on a plane.
 
 use forcectl_model::{Arm, ModelFile, arm_from_str};
-use forcectl_sim::env::geometry::{Environment, SurfaceContact, SurfaceContactConfig, Workpiece};
+use forcectl_sim::env::geometry::{Environment, Material, SurfaceContact, SurfaceContactConfig, Workpiece};
 use forcectl_sim::plant::{ElasticArm, ElasticArmConfig};
 use forcectl_sim::robot::{models, ur3};
 use nalgebra::{Point3, SVector, Vector3, Vector6};
 use numpy::{PyArray1, PyArray2};
+use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::conv;
 use crate::errors::{self, IntoPy};
+use crate::pickle;
 use crate::sim::ns;
 
 const B: &str = "ElasticArm";
@@ -34,8 +37,7 @@ fn wrench(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vector6<f64>> {
     joints(py, obj, "wrench")
 }
 
-fn material(name: &str) -> PyResult<forcectl_sim::env::geometry::Material> {
-    use forcectl_sim::env::geometry::Material;
+fn material(name: &str) -> PyResult<Material> {
     match name {
         "polymer" => Ok(Material::POLYMER),
         "aluminium" => Ok(Material::ALUMINIUM),
@@ -53,6 +55,20 @@ pub(crate) struct PyElasticArm {
     surface: Option<SurfaceContact>,
     /// The environment's wrench on the tool at the last evaluation.
     wrench: Vector6<f64>,
+    /// The model as constructed (the files are read again on unpickling):
+    /// the URDF and parameter files, base and tip links, and the working
+    /// pose the link inertias were taken at.
+    model: ModelArgs,
+}
+
+/// The constructor's model arguments, which the arm's configuration does
+/// not hold.
+struct ModelArgs {
+    urdf: Option<std::path::PathBuf>,
+    params: Option<std::path::PathBuf>,
+    base: String,
+    tip: String,
+    q: SVector<f64, 6>,
 }
 
 impl PyElasticArm {
@@ -89,6 +105,7 @@ impl PyElasticArm {
     ) -> PyResult<Self> {
         // The UR3 of `models/` is built into the module; other models, or a
         // UR3 with other parameters, come from files.
+        let args = (urdf.clone(), params.clone());
         let model: Arm<6> = match (urdf, params) {
             (None, None) => arm_from_str::<6>(models::UR3_URDF, models::UR3_PARAMS, base, tip),
             (urdf, params) => {
@@ -125,7 +142,8 @@ impl PyElasticArm {
                 Some(SurfaceContact::new(cfg).py_err(py)?)
             }
         };
-        let mut s = Self { arm, surface, wrench: Vector6::zeros() };
+        let model = ModelArgs { urdf: args.0, params: args.1, base: base.to_owned(), tip: tip.to_owned(), q: q0 };
+        let mut s = Self { arm, surface, wrench: Vector6::zeros(), model };
         s.sense();
         Ok(s)
     }
@@ -277,5 +295,51 @@ impl PyElasticArm {
     fn __repr__(&self) -> String {
         let q: Vec<f64> = self.arm.link_position().iter().copied().collect();
         format!("ElasticArm(time={}, link_position={q:?})", self.arm.time_ns() as f64 * 1e-9)
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the model it was made from (the URDF and parameter files by
+    /// path, read again where it is unpickled; the built-in UR3 without),
+    /// the working pose, the arm's step and its surface (plane height,
+    /// material, tool radius), and the arm's state `(q, θ, q̇, θ̇)`, which
+    /// `__setstate__` restores with `set_state`. Only an arm whose clock
+    /// reads 0 pickles (made or `rest_at`, and `set_state` since, but not
+    /// stepped): the copy then steps as the original, bit for bit. The
+    /// clock of a stepped arm has no setter, so it refuses rather than come
+    /// back at time 0.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        if this.arm.time_ns() != 0 {
+            return Err(pickle::moved(B, Some("rest_at()")));
+        }
+        let m = &this.model;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("urdf", m.urdf.as_deref())?;
+        kwargs.set_item("params", m.params.as_deref())?;
+        kwargs.set_item("base", &m.base)?;
+        kwargs.set_item("tip", &m.tip)?;
+        kwargs.set_item("q", m.q.as_slice())?;
+        kwargs.set_item("step", this.arm.config().step_ns as f64 * 1e-9)?;
+        if let Some(surface) = &this.surface {
+            let c = surface.config();
+            let Workpiece::Plane { point, .. } = &c.workpiece else {
+                return Err(PyValueError::new_err("ElasticArm: only a plane surface pickles"));
+            };
+            let material = if c.material == Material::ALUMINIUM { "aluminium" } else { "polymer" };
+            kwargs.set_item("surface_z", point.z)?;
+            kwargs.set_item("material", material)?;
+            kwargs.set_item("tool_radius", c.tool_radius)?;
+        }
+        let a = &this.arm;
+        let state: [Vec<f64>; 4] = [a.link_position(), a.motor_position(), a.link_velocity(), a.motor_velocity()]
+            .map(|v| v.as_slice().to_vec());
+        pickle::by_keywords(slf.as_any(), &kwargs, state.into_bound_py_any(py)?)
+    }
+
+    /// Restores the state pickled by `__reduce__` with `set_state`.
+    fn __setstate__(&mut self, py: Python<'_>, state: [Bound<'_, PyAny>; 4]) -> PyResult<()> {
+        let [q, theta, qdot, thetadot] = &state;
+        self.set_state(py, q, theta, Some(qdot), Some(thetadot))
     }
 }

@@ -11,13 +11,14 @@ use nalgebra::SVector;
 use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::adapt::{PyAdaptiveGain, PyStiffnessEstimator};
 use crate::axes::{by_axes, new_axes, on_axes};
 use crate::conv::{self, Floats};
 use crate::errors::{self, IntoPy};
 use crate::laws::{PyIncrementalPi, PyOuterLaw};
+use crate::pickle;
 
 const B: &str = "ForceController";
 
@@ -153,7 +154,40 @@ fn law_of<const N: usize>(py: Python<'_>, a: &Args<'_, '_>) -> PyResult<(Law<N>,
     Ok((law, period))
 }
 
-fn controller_new<const N: usize>(py: Python<'_>, a: &Args<'_, '_>) -> PyResult<Controller<f64, N>> {
+/// What a controller was built from, for pickling: the core controller
+/// does not hand back its conditioner and guard configuration, and its law
+/// has been retuned by the adaptive gain.
+#[derive(Clone)]
+struct Kept {
+    /// The law object as given (a copy, with its state).
+    law: KeptLaw,
+    /// The estimator and gain as given, reset: the controller takes only
+    /// their configuration (and the estimator's arming).
+    adaptive: Option<(PyStiffnessEstimator, PyAdaptiveGain)>,
+    /// The configuration the core controller was validated with, per axis.
+    config: KeptConfig,
+}
+
+#[derive(Clone)]
+enum KeptLaw {
+    Pi(PyIncrementalPi),
+    Outer(PyOuterLaw),
+}
+
+#[derive(Clone, Default)]
+struct KeptConfig {
+    selection: Vec<i8>,
+    /// `range`, `saturation`, `deadband`, `bias`, `max_speed`,
+    /// `max_deviation`, `max_force`, `contact_threshold`.
+    vectors: Vec<(&'static str, Vec<f64>)>,
+    stuck_samples: u32,
+}
+
+fn controller_new<const N: usize>(
+    py: Python<'_>,
+    a: &Args<'_, '_>,
+    kept: &mut KeptConfig,
+) -> PyResult<Controller<f64, N>> {
     let (law, period) = law_of::<N>(py, a)?;
     let fsel: [i8; N] = match &a.selection {
         None => core::array::from_fn(|i| (i + 1) as i8),
@@ -193,7 +227,25 @@ fn controller_new<const N: usize>(py: Python<'_>, a: &Args<'_, '_>) -> PyResult<
         },
         contact_threshold: conv::vector_of(py, &a.contact_threshold, B, "contact_threshold")?,
     };
-    ForceController::new(cfg, law).py_err(py)
+    let controller = ForceController::new(cfg, law).py_err(py)?;
+    let (c, g) = (&cfg.conditioner, &cfg.guard);
+    *kept = KeptConfig {
+        selection: cfg.selection.fsel().to_vec(),
+        vectors: [
+            ("range", &c.range),
+            ("saturation", &c.saturation),
+            ("deadband", &c.deadband),
+            ("bias", &c.bias),
+            ("max_speed", &g.max_speed),
+            ("max_deviation", &g.max_deviation),
+            ("max_force", &g.max_force),
+            ("contact_threshold", &cfg.contact_threshold),
+        ]
+        .map(|(name, v)| (name, v.as_slice().to_vec()))
+        .to_vec(),
+        stuck_samples: c.stuck_samples,
+    };
+    Ok(controller)
 }
 
 /// One tick's inputs from Python values (one value or one per axis each).
@@ -227,6 +279,10 @@ pub(crate) struct PyForceController {
     /// The last tick's routed force and contact flags.
     force: Vec<f64>,
     contact: Vec<bool>,
+    /// What it was built from, for pickling.
+    kept: Kept,
+    /// Whether it has not stepped or engaged since it was built.
+    at_rest: bool,
 }
 
 impl PyForceController {
@@ -258,10 +314,12 @@ impl PyForceController {
         max_force: Option<Floats>,
         contact_threshold: Floats,
     ) -> PyResult<Self> {
-        let n = if let Ok(pi) = law.cast::<PyIncrementalPi>() {
-            pi.borrow().inner.axes()
+        let (n, kept_law) = if let Ok(pi) = law.cast::<PyIncrementalPi>() {
+            let pi = pi.borrow();
+            (pi.inner.axes(), KeptLaw::Pi(pi.clone()))
         } else if let Ok(outer) = law.cast::<PyOuterLaw>() {
-            outer.borrow().inner.axes()
+            let outer = outer.borrow();
+            (outer.inner.axes(), KeptLaw::Outer(outer.clone()))
         } else {
             let t = law.get_type().name()?;
             return Err(PyTypeError::new_err(format!(
@@ -283,8 +341,11 @@ impl PyForceController {
             max_force,
             contact_threshold,
         };
-        let inner = new_axes!(ControllerAxes, n, controller_new(py, &a));
-        Ok(Self { inner, fault: None, force: vec![0.0; n], contact: vec![false; n] })
+        let mut config = KeptConfig::default();
+        let inner = new_axes!(ControllerAxes, n, controller_new(py, &a, &mut config));
+        let adaptive = estimator.zip(gain).map(|(e, g)| (e.borrow().at_rest(), g.borrow().at_rest()));
+        let kept = Kept { law: kept_law, adaptive, config };
+        Ok(Self { inner, fault: None, force: vec![0.0; n], contact: vec![false; n], kept, at_rest: true })
     }
 
     #[pyo3(signature = (raw, force_ref, *, path = Floats::one(0.0), position = Floats::one(0.0), velocity = Floats::one(0.0), gravity = Floats::one(0.0)))]
@@ -302,6 +363,7 @@ impl PyForceController {
         let t = TickArgs { raw, force_ref, path, position, velocity, gravity };
         on_axes!(ControllerAxes, &mut self.inner, c => {
             let out = c.step(&tick_input(py, &t)?);
+            self.at_rest = false;
             self.keep(&out);
             Ok(conv::array1(py, &out.command))
         })
@@ -331,6 +393,7 @@ impl PyForceController {
             let (path, position) = (series(path, "path")?, series(position, "position")?);
             let (velocity, gravity) = (series(velocity, "velocity")?, series(gravity, "gravity")?);
             let mut outs = Vec::with_capacity(k);
+            self.at_rest &= k == 0;
             for i in 0..k {
                 let input = ControllerInput {
                     raw: raw[i],
@@ -375,6 +438,7 @@ impl PyForceController {
         on_axes!(ControllerAxes, &mut self.inner, c => {
             let cmd = conv::vector_of(py, &command, B, "command")?;
             c.engage(&cmd, &tick_input(py, &t)?);
+            self.at_rest = false;
             Ok(())
         })
     }
@@ -428,5 +492,39 @@ impl PyForceController {
             "ForceController(axes={}, selection={:?}, command={:?})",
             c.selection().fsel().len(), c.selection().fsel(), c.guard().command().as_slice()
         ))
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with what the controller was built from: the law as given (pickled
+    /// by its own rules: an `IncrementalPi` with its state, an `OuterLaw`
+    /// only at rest), the estimator and gain (their configuration and
+    /// arming) and the configuration the core controller was validated with
+    /// (selection, conditioning, guard, contact threshold). Only a
+    /// controller that has not stepped or engaged pickles: the copy then
+    /// steps as the original, bit for bit. A stepped controller's
+    /// conditioner, guard and law have no setters, so it refuses rather than
+    /// come back at rest.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        if !this.at_rest {
+            return Err(pickle::moved(B, None));
+        }
+        let k = &this.kept;
+        let kwargs = PyDict::new(py);
+        match &k.law {
+            KeptLaw::Pi(l) => kwargs.set_item("law", Bound::new(py, l.clone())?)?,
+            KeptLaw::Outer(l) => kwargs.set_item("law", Bound::new(py, l.clone())?)?,
+        }
+        if let Some((e, g)) = &k.adaptive {
+            kwargs.set_item("estimator", Bound::new(py, e.clone())?)?;
+            kwargs.set_item("gain", Bound::new(py, g.clone())?)?;
+        }
+        kwargs.set_item("selection", &k.config.selection)?;
+        for (name, v) in &k.config.vectors {
+            kwargs.set_item(*name, v)?;
+        }
+        kwargs.set_item("stuck_samples", k.config.stuck_samples)?;
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }

@@ -2,11 +2,14 @@
 
 use forcectl::filter::{LowPass, LowPassConfig, StateVariableFilter, StateVariableFilterConfig};
 use numpy::PyArray1;
+use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::axes::{by_axes, new_axes, on_axes};
 use crate::conv::{self, Floats};
 use crate::errors::{self, IntoPy};
+use crate::pickle::{self, Rest};
 
 by_axes!(LowPassAxes, LowPass);
 by_axes!(SvfAxes, StateVariableFilter);
@@ -32,6 +35,11 @@ fn svf_new<const N: usize>(py: Python<'_>, time_constant: f64, period: f64) -> P
 #[derive(Clone)]
 pub(crate) struct PyLowPass {
     inner: LowPassAxes,
+    /// `(pole, period)` as constructed: the core block keeps only its
+    /// discrete coefficients, which do not give both back.
+    config: (f64, f64),
+    /// Made, reset to a value, or stepped since.
+    rest: Rest<Vec<f64>>,
 }
 
 const LP: &str = "LowPass";
@@ -43,12 +51,14 @@ impl PyLowPass {
     #[pyo3(signature = (pole = 50.0, period = 0.01, *, channels = 1))]
     fn new(py: Python<'_>, pole: f64, period: f64, channels: usize) -> PyResult<Self> {
         let n = self::channels(py, LP, channels)?;
-        Ok(Self { inner: new_axes!(LowPassAxes, n, lowpass_new(py, pole, period)) })
+        let inner = new_axes!(LowPassAxes, n, lowpass_new(py, pole, period));
+        Ok(Self { inner, config: (pole, period), rest: Rest::Made })
     }
 
     fn step<'py>(&mut self, py: Python<'py>, u: Floats) -> PyResult<Bound<'py, PyArray1<f64>>> {
         on_axes!(LowPassAxes, &mut self.inner, f => {
             let u = conv::vector_of(py, &u, LP, "u")?;
+            self.rest = Rest::Moved;
             Ok(conv::array1(py, &f.step(&u)))
         })
     }
@@ -56,6 +66,9 @@ impl PyLowPass {
     fn run<'py>(&mut self, py: Python<'py>, u: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         on_axes!(LowPassAxes, &mut self.inner, f => {
             let rows = conv::series(u, LP, "u")?;
+            if !rows.is_empty() {
+                self.rest = Rest::Moved;
+            }
             let out: Vec<_> = rows.iter().map(|r| f.step(r)).collect();
             conv::rows(py, &out, true)
         })
@@ -64,7 +77,9 @@ impl PyLowPass {
     #[pyo3(signature = (value = Floats::one(0.0)))]
     fn reset(&mut self, py: Python<'_>, value: Floats) -> PyResult<()> {
         on_axes!(LowPassAxes, &mut self.inner, f => {
-            f.reset(&conv::vector_of(py, &value, LP, "value")?);
+            let v = conv::vector_of(py, &value, LP, "value")?;
+            f.reset(&v);
+            self.rest = Rest::Reset(v.as_slice().to_vec());
             Ok(())
         })
     }
@@ -88,6 +103,32 @@ impl PyLowPass {
         let (k, p) = self.coefficients();
         format!("LowPass(channels={}, K={k}, p={p})", self.channels())
     }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the pole `a`, period and channel count it was made with, and, for a
+    /// filter reset to a value, that value, which `__setstate__` resets it
+    /// to. Only a filter at rest pickles (made or `reset`, not stepped
+    /// since): the copy then filters as the original, bit for bit. A stepped
+    /// filter's last input has no setter, so it refuses rather than come back
+    /// at rest.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let state = this.rest.state("LowPass", "reset()")?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("pole", this.config.0)?;
+        kwargs.set_item("period", this.config.1)?;
+        kwargs.set_item("channels", this.channels())?;
+        pickle::by_keywords(slf.as_any(), &kwargs, state.into_bound_py_any(py)?)
+    }
+
+    /// Repeats the `reset(value)` pickled by `__reduce__`.
+    fn __setstate__(&mut self, py: Python<'_>, state: Option<Floats>) -> PyResult<()> {
+        match state {
+            Some(value) => self.reset(py, value),
+            None => Ok(()),
+        }
+    }
 }
 
 /// `s/(b s + 1)` (Nemec & Zlajpah 1994 eq. 16) by Tustin on 1 to 6 channels.
@@ -95,6 +136,11 @@ impl PyLowPass {
 #[derive(Clone)]
 pub(crate) struct PyStateVariableFilter {
     inner: SvfAxes,
+    /// `(time_constant, period)` as constructed: the core block keeps only its
+    /// discrete coefficients, which do not give both back.
+    config: (f64, f64),
+    /// Made, reset to a value, or stepped since.
+    rest: Rest<Vec<f64>>,
 }
 
 #[pymethods]
@@ -103,12 +149,14 @@ impl PyStateVariableFilter {
     #[pyo3(signature = (time_constant = 0.05, period = 0.01, *, channels = 1))]
     fn new(py: Python<'_>, time_constant: f64, period: f64, channels: usize) -> PyResult<Self> {
         let n = self::channels(py, SVF, channels)?;
-        Ok(Self { inner: new_axes!(SvfAxes, n, svf_new(py, time_constant, period)) })
+        let inner = new_axes!(SvfAxes, n, svf_new(py, time_constant, period));
+        Ok(Self { inner, config: (time_constant, period), rest: Rest::Made })
     }
 
     fn step<'py>(&mut self, py: Python<'py>, u: Floats) -> PyResult<Bound<'py, PyArray1<f64>>> {
         on_axes!(SvfAxes, &mut self.inner, f => {
             let u = conv::vector_of(py, &u, SVF, "u")?;
+            self.rest = Rest::Moved;
             Ok(conv::array1(py, &f.step(&u)))
         })
     }
@@ -116,6 +164,9 @@ impl PyStateVariableFilter {
     fn run<'py>(&mut self, py: Python<'py>, u: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         on_axes!(SvfAxes, &mut self.inner, f => {
             let rows = conv::series(u, SVF, "u")?;
+            if !rows.is_empty() {
+                self.rest = Rest::Moved;
+            }
             let out: Vec<_> = rows.iter().map(|r| f.step(r)).collect();
             conv::rows(py, &out, true)
         })
@@ -124,7 +175,9 @@ impl PyStateVariableFilter {
     #[pyo3(signature = (value = Floats::one(0.0)))]
     fn reset(&mut self, py: Python<'_>, value: Floats) -> PyResult<()> {
         on_axes!(SvfAxes, &mut self.inner, f => {
-            f.reset(&conv::vector_of(py, &value, SVF, "value")?);
+            let v = conv::vector_of(py, &value, SVF, "value")?;
+            f.reset(&v);
+            self.rest = Rest::Reset(v.as_slice().to_vec());
             Ok(())
         })
     }
@@ -147,5 +200,31 @@ impl PyStateVariableFilter {
     fn __repr__(&self) -> String {
         let (g, p) = self.coefficients();
         format!("StateVariableFilter(channels={}, g={g}, p={p})", self.channels())
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the time constant `b`, period and channel count it was made with, and, for a
+    /// filter reset to a value, that value, which `__setstate__` resets it
+    /// to. Only a filter at rest pickles (made or `reset`, not stepped
+    /// since): the copy then filters as the original, bit for bit. A stepped
+    /// filter's last input has no setter, so it refuses rather than come back
+    /// at rest.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let state = this.rest.state("StateVariableFilter", "reset()")?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("time_constant", this.config.0)?;
+        kwargs.set_item("period", this.config.1)?;
+        kwargs.set_item("channels", this.channels())?;
+        pickle::by_keywords(slf.as_any(), &kwargs, state.into_bound_py_any(py)?)
+    }
+
+    /// Repeats the `reset(value)` pickled by `__reduce__`.
+    fn __setstate__(&mut self, py: Python<'_>, state: Option<Floats>) -> PyResult<()> {
+        match state {
+            Some(value) => self.reset(py, value),
+            None => Ok(()),
+        }
     }
 }

@@ -5,9 +5,10 @@ use forcectl::{PhaseCommand, PhaseConfig, PhaseInput, PhaseMachine, PhaseOutput}
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::errors::IntoPy;
+use crate::pickle;
 
 fn command(name: Option<&str>) -> PyResult<Option<PhaseCommand>> {
     match name {
@@ -160,5 +161,36 @@ impl PyPhaseMachine {
 
     fn __repr__(&self) -> String {
         format!("PhaseMachine(phase={:?})", self.inner.phase().name())
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the machine's configuration (`PhaseMachine::config`). Only a
+    /// machine that has not stepped pickles (it starts in Idle; the core has
+    /// no reset): the copy then steps as the original, bit for bit. A
+    /// stepped machine's phase and counters have no setter, so it refuses
+    /// rather than come back in Idle.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        if this.last.is_some() {
+            return Err(pickle::moved("PhaseMachine", None));
+        }
+        let c = this.inner.config();
+        let kwargs = PyDict::new(py);
+        for (name, v) in [
+            ("period", c.period),
+            ("approach_speed", c.approach_speed),
+            ("depart_distance", c.depart_distance),
+            ("contact_threshold", c.contact_threshold),
+            ("loss_threshold", c.loss_threshold),
+            ("reach_band", c.reach_band),
+            ("impact_gain_scale", c.impact_gain_scale),
+            ("reapproach_speed", c.reapproach_speed),
+            ("depart_speed", c.depart_speed),
+        ] {
+            kwargs.set_item(name, v)?;
+        }
+        kwargs.set_item("loss_ticks", c.loss_ticks)?;
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }

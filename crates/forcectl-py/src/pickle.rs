@@ -23,3 +23,40 @@ pub(crate) fn by_keywords<'py>(
     let make = partial.call((obj.get_type(),), Some(kwargs))?;
     PyTuple::new(py, [make, PyTuple::empty(py).into_any(), state])
 }
+
+/// What a block whose stepped state has no setter has done since it was
+/// made: such a block pickles only at rest, with the state `S` that
+/// `__setstate__` restores through the block's own `reset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Rest<S> {
+    /// As the constructor left it.
+    Made,
+    /// Reset (to `S`), not stepped since.
+    Reset(S),
+    /// Stepped (or commanded, engaged): its state cannot be restored.
+    Moved,
+}
+
+impl<S: Clone> Rest<S> {
+    /// The state to pickle (`None`: as made), or the `TypeError` of a block
+    /// that has moved.
+    pub(crate) fn state(&self, block: &str, reset: &str) -> PyResult<Option<S>> {
+        match self {
+            Rest::Made => Ok(None),
+            Rest::Reset(s) => Ok(Some(s.clone())),
+            Rest::Moved => Err(moved(block, Some(reset))),
+        }
+    }
+}
+
+/// The `TypeError` of a block that pickles only at rest and has stepped;
+/// `reset` names the call that brings it back to rest, if any.
+pub(crate) fn moved(block: &str, reset: Option<&str>) -> PyErr {
+    let remedy = match reset {
+        Some(r) => format!("pickle it before stepping or after {r}"),
+        None => "pickle it before stepping".to_owned(),
+    };
+    pyo3::exceptions::PyTypeError::new_err(format!(
+        "{block}: a {block} that has stepped does not pickle (its state cannot be restored); {remedy}"
+    ))
+}

@@ -189,6 +189,8 @@ pub(crate) fn riko106_joint_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>
 #[derive(Clone)]
 pub(crate) struct PyJointPlant {
     inner: JointPlant,
+    /// Made, reset to `(q, f_ext)`, or commanded or stepped since.
+    rest: pickle::Rest<(f64, f64)>,
 }
 
 #[pymethods]
@@ -210,22 +212,25 @@ impl PyJointPlant {
             step_ns: ns(py, "JointPlant", "step", step)?,
             position_loop,
         };
-        Ok(Self { inner: JointPlant::new(cfg).py_err(py)? })
+        Ok(Self { inner: JointPlant::new(cfg).py_err(py)?, rest: pickle::Rest::Made })
     }
 
     #[pyo3(signature = (q_ref, qdot_ref = 0.0))]
     fn command(&mut self, q_ref: f64, qdot_ref: f64) {
         self.inner.command(q_ref, qdot_ref);
+        self.rest = pickle::Rest::Moved;
     }
 
     #[pyo3(signature = (f_ext = 0.0))]
     fn step(&mut self, f_ext: f64) {
         self.inner.step(f_ext);
+        self.rest = pickle::Rest::Moved;
     }
 
     #[pyo3(signature = (q = 0.0, f_ext = 0.0))]
     fn reset(&mut self, q: f64, f_ext: f64) {
         self.inner.reset(q, f_ext);
+        self.rest = pickle::Rest::Reset((q, f_ext));
     }
 
     #[getter]
@@ -251,6 +256,36 @@ impl PyJointPlant {
 
     fn __repr__(&self) -> String {
         format!("JointPlant(position={}, velocity={})", self.inner.position(), self.inner.velocity())
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the plant's parameters, step and position loop, and, for a plant
+    /// `reset(q, f_ext)`, that reset, which `__setstate__` repeats. Only a
+    /// plant at rest pickles (made or reset, not commanded or stepped
+    /// since): the copy then runs as the original, bit for bit. A moved
+    /// plant's state has no setter, so it refuses rather than come back at
+    /// rest.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let state = this.rest.state("JointPlant", "reset()")?;
+        let cfg = this.inner.config();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("step", cfg.step_ns as f64 * 1e-9)?;
+        let position_loop = match cfg.position_loop {
+            PositionLoop::Analog => "analog",
+            PositionLoop::Sampled => "sampled",
+        };
+        kwargs.set_item("position_loop", position_loop)?;
+        kwargs.set_item("params", params_dict(py, &cfg.params)?)?;
+        pickle::by_keywords(slf.as_any(), &kwargs, state.into_bound_py_any(py)?)
+    }
+
+    /// Repeats the `reset(q, f_ext)` pickled by `__reduce__`.
+    fn __setstate__(&mut self, state: Option<(f64, f64)>) {
+        if let Some((q, f_ext)) = state {
+            self.reset(q, f_ext);
+        }
     }
 }
 
@@ -543,6 +578,20 @@ impl PyForceLoop {
 
     fn __repr__(&self) -> String {
         format!("ForceLoop(stiffness={}, xi={}, period={})", self.inner.k_se(), self.inner.xi(), self.period())
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the loop's plant `G(z)` (a `TfPlant`, itself pickled as its
+    /// constructor), `K_se` and `ξ`; the loop has no state, so the copy's
+    /// poles, loci and gains are the original's, bit for bit.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("plant", this.plant()?)?;
+        kwargs.set_item("stiffness", this.inner.k_se())?;
+        kwargs.set_item("xi", this.inner.xi())?;
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }
 

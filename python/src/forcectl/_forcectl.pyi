@@ -312,6 +312,20 @@ class LowPass:
     @property
     def coefficients(self) -> Tuple[float, float]:
         """``(K, p)`` of ``y(k) = p y(k-1) + K (u(k) + u(k-1))``."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Optional[List[float]]]:
+        """Pickles as the constructor with the pole, period and channel count
+        it was made with, and the value of the last :meth:`reset`. Only a
+        filter at rest pickles (made or :meth:`reset`, not stepped since);
+        the copy then filters as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The filter has stepped: its last input has no setter.
+        """
+        ...
+    def __setstate__(self, state: Optional[_ArrayLike]) -> None:
+        """Repeats the pickled :meth:`reset`."""
 
 @final
 class StateVariableFilter:
@@ -339,6 +353,21 @@ class StateVariableFilter:
     @property
     def coefficients(self) -> Tuple[float, float]:
         """``(g, p)`` of ``y(k) = p y(k-1) + g (u(k) - u(k-1))``."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Optional[List[float]]]:
+        """Pickles as the constructor with the time constant, period and
+        channel count it was made with, and the value of the last
+        :meth:`reset`. Only a filter at rest pickles (made or :meth:`reset`,
+        not stepped since); the copy then differentiates as the original, bit
+        for bit.
+
+        Raises
+        ------
+        TypeError
+            The filter has stepped: its last input has no setter.
+        """
+        ...
+    def __setstate__(self, state: Optional[_ArrayLike]) -> None:
+        """Repeats the pickled :meth:`reset`."""
 
 @final
 class StiffnessEstimator:
@@ -414,6 +443,21 @@ class StiffnessEstimator:
     def update_count(self) -> List[int]: ...
     @property
     def has_data(self) -> List[bool]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Optional[bool]]:
+        """Pickles as the constructor with the estimator's configuration (its
+        period, filter, forgetting, bounds, initial values, excitation
+        threshold, ``min_updates``) and arming; a reset estimator is reset
+        again. Only an estimator at rest pickles (made or :meth:`reset`, not
+        stepped since); the copy then estimates as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The estimator has stepped: its filters and RLS state have no setter.
+        """
+        ...
+    def __setstate__(self, state: Optional[bool]) -> None:
+        """Repeats the pickled :meth:`reset`."""
 
 @final
 class AdaptiveGain:
@@ -440,6 +484,18 @@ class AdaptiveGain:
     def gain(self) -> _FloatArray: ...
     @property
     def saturated(self) -> List[bool]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the configuration (``K_0``, the
+        clamps, the initial gain). Only a gain at rest pickles (made or
+        :meth:`reset`, not stepped since); the copy then steps as the
+        original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The gain has stepped: its last gain and flags have no setter.
+        """
+        ...
 
 @final
 class ForceController:
@@ -574,6 +630,21 @@ class ForceController:
     @property
     def selection(self) -> List[int]:
         """FSEL per axis."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with what the controller was built from:
+        the law as given (pickled by its own rules: an :class:`IncrementalPi`
+        with its state, an :class:`OuterLaw` only at rest), the estimator and
+        gain (their configuration and arming) and the configuration the
+        controller was validated with. Only a controller that has not stepped
+        or engaged pickles; the copy then steps as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The controller has stepped or engaged (its conditioner, guard and
+            law have no setters), or was built from a stepped :class:`OuterLaw`.
+        """
+        ...
 
 @final
 class PhaseMachine:
@@ -662,6 +733,17 @@ class PhaseMachine:
     @property
     def depart_ticks(self) -> int:
         """Ticks a depart takes."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the machine's configuration. Only a
+        machine that has not stepped pickles (there is no reset); the copy
+        then steps as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The machine has stepped: its phase and counters have no setter.
+        """
+        ...
 
 @final
 class LogWriter:
@@ -742,7 +824,7 @@ class TfPlant:
 
     def __new__(cls, num: npt.ArrayLike, den: npt.ArrayLike, period: float = 0.01) -> "TfPlant": ...
     @staticmethod
-    def nemec1994() -> "TfPlant":
+    def riko106() -> "TfPlant":
         """Nemec & Zlajpah's printed reduced ``G(z)`` at 10 ms (from ``q_d`` to the filtered position, rad/rad)."""
     def step(self, u: float) -> float:
         """One period: takes ``u(k)``, returns ``y(k)``."""
@@ -801,6 +883,21 @@ class JointPlant:
         """``(q, ω, z)``: rad, motor rad/s, velocity-PI integrator V s."""
     @property
     def params(self) -> Dict[str, float]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Optional[Tuple[float, float]]]:
+        """Pickles as the constructor with the plant's parameters, step and
+        position loop, and the last :meth:`reset` ``(q, f_ext)``, which the
+        copy repeats. Only a plant at rest pickles (made or :meth:`reset`, not
+        commanded or stepped since); the copy then runs as the original, bit
+        for bit.
+
+        Raises
+        ------
+        TypeError
+            The plant has been commanded or stepped: its state has no setter.
+        """
+        ...
+    def __setstate__(self, state: Optional[Tuple[float, float]]) -> None:
+        """Repeats the pickled :meth:`reset`."""
 
 @final
 class SplitJoint:
@@ -874,6 +971,11 @@ class ForceLoop:
     def xi(self) -> float: ...
     @property
     def period(self) -> float: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the plant ``G(z)``, ``K_se`` and
+        ``ξ``; the loop has no state, so the copy's poles and gains are the
+        original's, bit for bit."""
+        ...
 
 def riko106_joint_params() -> Dict[str, float]:
     """Nemec & Zlajpah's joint parameter table (read as documented in ``forcectl-sim``)."""
@@ -1036,6 +1138,23 @@ class ElasticArm:
     @property
     def motor_friction(self) -> _FloatArray:
         """``F_θ``, N m s/rad."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], List[List[float]]]:
+        """Pickles as the constructor with the model it was made from (the
+        URDF and parameter files by path, read again where the copy is
+        unpickled), the working pose, step and surface, and the state
+        ``(q, θ, q̇, θ̇)``, which the copy sets with :meth:`set_state`. Only an
+        arm whose clock reads 0 pickles (made or :meth:`rest_at`, then
+        :meth:`set_state`, but not stepped); the copy then steps as the
+        original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The arm has stepped: its clock has no setter.
+        """
+        ...
+    def __setstate__(self, state: Sequence[_ArrayLike]) -> None:
+        """Restores ``(q, θ, q̇, θ̇)`` with :meth:`set_state`."""
 
 def ur3_inner(
     *,
