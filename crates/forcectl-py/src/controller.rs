@@ -169,6 +169,7 @@ struct Kept {
 }
 
 #[derive(Clone)]
+#[allow(clippy::large_enum_variant, reason = "one value per controller, read only when it pickles")]
 enum KeptLaw {
     Pi(PyIncrementalPi),
     Outer(PyOuterLaw),

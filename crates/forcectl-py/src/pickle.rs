@@ -57,6 +57,6 @@ pub(crate) fn moved(block: &str, reset: Option<&str>) -> PyErr {
         None => "pickle it before stepping".to_owned(),
     };
     pyo3::exceptions::PyTypeError::new_err(format!(
-        "{block}: a {block} that has stepped does not pickle (its state cannot be restored); {remedy}"
+        "{block}: a stepped block does not pickle (its state cannot be restored); {remedy}"
     ))
 }

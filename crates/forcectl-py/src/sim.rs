@@ -115,14 +115,15 @@ impl PyTfPlant {
     /// Pickles as `TfPlant(num, den, period)` (for sweeps on a Dask cluster):
     /// the transfer function and period; the copy starts at rest, as every
     /// sweep run does.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
         let this = slf.borrow();
         let tf = this.inner.tf();
-        // Lists, not arrays: a pickled array may come back as an unaligned
-        // view into a message buffer (protocol 5), which `floats` refuses.
-        let args = (tf.num, tf.den, this.period());
-        Ok((slf.get_type().into_any(), args.into_bound_py_any(py)?))
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("num", tf.num)?;
+        kwargs.set_item("den", tf.den)?;
+        kwargs.set_item("period", this.period())?;
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }
 

@@ -849,8 +849,8 @@ class TfPlant:
     def last_output(self) -> float: ...
     @property
     def strictly_proper(self) -> bool: ...
-    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]:
-        """Pickles as ``TfPlant(num, den, period)``; the copy starts at rest."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as ``TfPlant(num=..., den=..., period=...)``; the copy starts at rest."""
         ...
 
 @final
