@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import pickle
+from typing import TypeVar, cast
 
 import numpy as np
 import pytest
@@ -14,9 +15,11 @@ import forcectl
 
 PROTOCOLS = [0, 2, pickle.HIGHEST_PROTOCOL]
 
+T = TypeVar("T")
 
-def roundtrip(obj: object, protocol: int) -> object:
-    return pickle.loads(pickle.dumps(obj, protocol=protocol))
+
+def roundtrip(obj: T, protocol: int) -> T:
+    return cast(T, pickle.loads(pickle.dumps(obj, protocol=protocol)))
 
 
 @pytest.mark.parametrize("protocol", PROTOCOLS)
@@ -173,7 +176,7 @@ def test_an_elastic_arm_on_a_plate_pickles_with_its_state(protocol: int) -> None
     z = forcectl.ElasticArm().tcp_pose[2, 3]
     arm = forcectl.ElasticArm(step=1e-4, surface_z=z - 0.005 + 1e-4, material="aluminium")
     # The plate came along: the ball 0.1 mm into aluminium (5e6 N/m) pushes with 500 N.
-    np.testing.assert_allclose(roundtrip(arm, protocol).contact_wrench, [0, 0, 500.0, 0, 0, 0], atol=1e-6)
+    np.testing.assert_allclose(roundtrip(arm, protocol).contact_wrench, np.array([0, 0, 500.0, 0, 0, 0]), atol=1e-6)
     q = arm.link_position
     arm.set_state(q + 1e-5, q + 2e-5, qdot=np.full(6, 1e-3), thetadot=np.full(6, -1e-3))
     twin = roundtrip(arm, protocol)
