@@ -10,7 +10,7 @@ use forcectl_sim::scenario::excite::{
     ArmExcitation, Excitation, ExcitationRun, impulse_response as arm_impulse_response, run_arm_excitation,
     run_excitation,
 };
-use forcectl_sim::scenario::seed2::Ur3;
+use forcectl_sim::scenario::ur3::Ur3;
 use forcectl_sim::scenario::{StepHook, StepPlant, StepScenario, run_step, run_step_with};
 
 const XI: f64 = 0.997;

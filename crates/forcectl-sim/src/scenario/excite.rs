@@ -6,7 +6,7 @@
 //! applied command `command_rad` and the measured force `force_n`.
 //!
 //! [`ArmExcitation`] is the same experiment on the elastic-joint UR3 of
-//! Pérez-Ubeda et al. 2020 (the cell of [`seed2`](super::seed2)) pressing its
+//! Pérez-Ubeda et al. 2020 (the cell of [`ur3`](super::ur3)) pressing its
 //! ball on a plate; [`impulse_response`] measures that cell's own response
 //! from command to force, noise-free and with the loop open, the truth an
 //! identified model is checked against.
@@ -15,8 +15,8 @@ use forcectl::validate::Check;
 use forcectl::{ConfigError, IncrementalPi, IncrementalPiConfig, OutputLimits};
 use nalgebra::{SVector, UnitQuaternion, Vector6};
 
-use super::seed2::{Loop, Seed2Error, Surface, Ur3, sensor_config};
 use super::step::{StepHook, StepPlant, StepResult, StepScenario, run_step_with};
+use super::ur3::{Loop, Surface, Ur3, Ur3Error, sensor_config};
 use crate::env::geometry::{Material, SurfaceContact};
 use crate::robot::{Command, UR3_PERIOD_NS, Workcell, ur3};
 use crate::sensor::{ForceSensor, ForceSensorConfig};
@@ -244,7 +244,7 @@ impl ArmExcitation {
     /// the hold at a loop gain of 0.03 per tick (τ ≈ 0.27 s), from 3 s a PRBS
     /// of order 11 whose amplitude gives ±1 N at the nominal stiffness, for
     /// 10 s (1250 samples).
-    pub fn ur3(ur3: &Ur3, material: Material, seed: u64) -> Result<Self, Seed2Error> {
+    pub fn ur3(ur3: &Ur3, material: Material, seed: u64) -> Result<Self, Ur3Error> {
         let mut ex = Self {
             material,
             force_ref: 5.0,
@@ -262,7 +262,7 @@ impl ArmExcitation {
     /// The static stiffness from command to force, N/m: the loop's
     /// compliance along z at the pressing pose ([`Ur3::compliance_z`]) in
     /// series with the plate's.
-    pub fn nominal_stiffness(&self, ur3: &Ur3) -> Result<f64, Seed2Error> {
+    pub fn nominal_stiffness(&self, ur3: &Ur3) -> Result<f64, Ur3Error> {
         let q = ur3.joints(0.0, ur3::STROKE_Z)?;
         Ok(1.0 / (ur3.compliance_z(Loop::Velocity, &q) + 1.0 / self.material.stiffness))
     }
@@ -312,7 +312,7 @@ fn drive_arm(
     sensor: ForceSensorConfig,
     periods: u64,
     mut command: impl FnMut(u64, f64) -> f64,
-) -> Result<ArmRun, Seed2Error> {
+) -> Result<ArmRun, Ur3Error> {
     let (cell, _) = ur3.cell(Loop::Velocity, &Surface::nominal(material), 0.0, 0)?;
     // The same cell with the experiment's sensor, the arm at rest with the
     // ball touching the plate.
@@ -338,8 +338,8 @@ fn drive_arm(
 /// Errors: `force_ref`, `amplitude` not > 0, `hold_gain` outside (0, 0.5],
 /// `amplitude` not below the preload's depth, `start_ns` not before
 /// `duration_ns` (block `"Excitation"`); a bad PRBS order; the UR3 model or
-/// its reach ([`Seed2Error`]).
-pub fn run_arm_excitation(ur3: &Ur3, ex: &ArmExcitation) -> Result<ArmRun, Seed2Error> {
+/// its reach ([`Ur3Error`]).
+pub fn run_arm_excitation(ur3: &Ur3, ex: &ArmExcitation) -> Result<ArmRun, Ur3Error> {
     CHECK.positive("force_ref", ex.force_ref)?;
     CHECK.within("hold_gain", ex.hold_gain, forcectl::Interval::open_closed(0.0, 0.5))?;
     let k_se = ex.nominal_stiffness(ur3)?;
@@ -379,7 +379,7 @@ pub fn impulse_response(
     pulse: f64,
     settle_ns: u64,
     taps: usize,
-) -> Result<Vec<f64>, Seed2Error> {
+) -> Result<Vec<f64>, Ur3Error> {
     let sensor = ForceSensorConfig { noise_std: Vector6::zeros(), resolution: Vector6::zeros(), ..sensor_config(0) };
     let at = settle_ns / ex.period_ns();
     let periods = at + taps as u64;
