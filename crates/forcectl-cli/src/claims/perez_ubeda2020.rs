@@ -12,14 +12,14 @@ use std::fmt::Write as _;
 
 use forcectl_sim::metrics::{Criterion, ForceMetrics, TABLE7_PRINTED_WEIGHTS, TABLE7_WEIGHTS, weighted_total};
 use forcectl_sim::robot::{UR3_CARTESIAN_DAMPING, ur3};
-use forcectl_sim::scenario::seed2::inner::{InnerProtocol, InnerRun, plate_sensitivity, run_inner, velocity_stall};
-use forcectl_sim::scenario::seed2::outer::{Derivative, Law, OuterProtocol, OuterRun, paper_points, run_outer};
-use forcectl_sim::scenario::seed2::paper::{TABLE6, TABLE7_POINTS, TABLE7_TOTALS, TABLE8, Table6Row};
-use forcectl_sim::scenario::seed2::polishing::{
+use forcectl_sim::scenario::task::TaskResult;
+use forcectl_sim::scenario::ur3::inner::{InnerProtocol, InnerRun, plate_sensitivity, run_inner, velocity_stall};
+use forcectl_sim::scenario::ur3::outer::{Derivative, Law, OuterProtocol, OuterRun, paper_points, run_outer};
+use forcectl_sim::scenario::ur3::paper::{TABLE6, TABLE7_POINTS, TABLE7_TOTALS, TABLE8, Table6Row};
+use forcectl_sim::scenario::ur3::polishing::{
     Polish, PolishProtocol, PolishRun, position_only, pressing_depth, run_polishing,
 };
-use forcectl_sim::scenario::seed2::{Loop, Seed2Error, Surface, Ur3};
-use forcectl_sim::scenario::task::TaskResult;
+use forcectl_sim::scenario::ur3::{Loop, Surface, Ur3, Ur3Error};
 use plotters::style::RGBColor;
 
 use super::{Claim, Context, Row, Verdict};
@@ -48,9 +48,9 @@ const GREEN: RGBColor = RGBColor(40, 150, 60);
 const PURPLE: RGBColor = RGBColor(140, 60, 170);
 const GREY: RGBColor = RGBColor(120, 120, 120);
 
-fn sim(e: Seed2Error) -> CliError {
+fn sim(e: Ur3Error) -> CliError {
     match e {
-        Seed2Error::Config(c) => CliError::Config(c),
+        Ur3Error::Config(c) => CliError::Config(c),
         other => CliError::Usage(format!("the UR3 experiment: {other}")),
     }
 }
@@ -120,7 +120,7 @@ fn tables(_ctx: &mut Context) -> Result<Vec<Row>, CliError> {
         "printed and derived steady state within 1 % (both exact at rest)",
         format!(
             "K~_zz = {k_printed:.0} N/m, 1/(K~^-1)_zz = {k_derived:.0} N/m (the plane leaves x, y and the rotations \
-             free): printed {printed:.2} N, derived {derived:.2} N (simulated: tests/seed2_inner_loops.rs)"
+             free): printed {printed:.2} N, derived {derived:.2} N (simulated: tests/perez_ubeda2020_inner_loops.rs)"
         ),
         judge_printed_form(printed, derived),
     )])
@@ -775,7 +775,7 @@ pub(crate) fn late_error_pct(r: &TaskResult, f_ref: f64) -> Option<f64> {
 pub(crate) fn judge_small_error(m: Option<ForceMetrics>) -> Verdict {
     match m {
         Some(m) => Verdict::check(m.error_pct <= 0.3, format!("error {:.2} %", m.error_pct)),
-        None => Verdict::Differs("the stroke never started".into()),
+        None => Verdict::not_measured("the stroke never started"),
     }
 }
 
@@ -785,7 +785,7 @@ pub(crate) fn judge_pv(pv: Option<ForceMetrics>, p: Option<ForceMetrics>) -> Ver
             let r = 1.0 - v.below as f64 / p.below as f64;
             Verdict::check((0.2..=0.4).contains(&r), format!("{:.0} % fewer picks below 4 N", 100.0 * r))
         }
-        _ => Verdict::Differs("no picks below 4 N for P, or a stroke never started".into()),
+        _ => Verdict::not_measured("no picks below 4 N for P, or a stroke never started"),
     }
 }
 
@@ -795,7 +795,7 @@ pub(crate) fn judge_pd(pd: Option<ForceMetrics>, p: Option<ForceMetrics>, pv: Op
             d.std > p.std && d.std > v.std && d.max > p.max && d.max > v.max,
             "PD is not worse than P and PV",
         ),
-        _ => Verdict::Differs("a stroke never started".into()),
+        _ => Verdict::not_measured("a stroke never started"),
     }
 }
 
@@ -806,7 +806,7 @@ pub(crate) fn judge_ff(pff: Option<ForceMetrics>, p: Option<ForceMetrics>) -> Ve
             "on an integrating velocity loop a constant FF biases the force by FF f_d/K_pf (+0.1 %) and cannot \
              cancel an error",
         ),
-        _ => Verdict::Differs("a stroke never started".into()),
+        _ => Verdict::not_measured("a stroke never started"),
     }
 }
 
@@ -817,7 +817,7 @@ pub(crate) fn judge_integral(pi: Option<ForceMetrics>, piv: Option<ForceMetrics>
             "the integrator (zero at 0.1 rad/s) on a loop that already integrates adds a slow mode: the error is \
              the stroke's start not yet recovered (compare the second half)",
         ),
-        _ => Verdict::Differs("a stroke never started".into()),
+        _ => Verdict::not_measured("a stroke never started"),
     }
 }
 
@@ -830,7 +830,7 @@ pub(crate) fn judge_spread(pi: Option<ForceMetrics>, piv: Option<ForceMetrics>, 
                 "the spread is the friction-driven vibration of the sliding probe, the same for every law",
             )
         }
-        _ => Verdict::Differs("a stroke never started".into()),
+        _ => Verdict::not_measured("a stroke never started"),
     }
 }
 
@@ -940,7 +940,7 @@ fn polishing(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     let nominal = Surface { height: 0.0, slope: 0.0, ..p.surface };
     let on_nominal = position_only(&ur3, &nominal, &p.stroke, pressing_depth(&nominal, 5.0), 5.0, 300)
         .map_err(sim)?
-        .tracking_metrics(forcectl_sim::scenario::seed2::PICK_BAND);
+        .tracking_metrics(forcectl_sim::scenario::ur3::PICK_BAND);
     for (m, plate) in [(wm, setup.as_str()), (on_nominal, "the nominal plate where the program was set (no error)")] {
         rows.push(Row::new(
             id,
@@ -977,7 +977,7 @@ fn polishing(ctx: &mut Context) -> Result<Vec<Row>, CliError> {
     Ok(rows)
 }
 
-fn table8_text(r: &forcectl_sim::scenario::seed2::paper::Table8Row) -> String {
+fn table8_text(r: &forcectl_sim::scenario::ur3::paper::Table8Row) -> String {
     format!("mean {:.4} N, std {:.4} N, error {:.2} %", r.mean, r.std, r.error_pct)
 }
 
@@ -995,7 +995,7 @@ pub(crate) fn judge_controlled(m: Option<ForceMetrics>, without: Option<ForceMet
             m.error_pct <= 1.0 && without.is_some_and(|w| m.std < w.std),
             "error above 1 %, or a std not below the uncontrolled run's",
         ),
-        None => Verdict::Differs("no stroke".into()),
+        None => Verdict::not_measured("no stroke"),
     }
 }
 
@@ -1005,7 +1005,7 @@ pub(crate) fn judge_uncontrolled(m: Option<ForceMetrics>) -> Verdict {
             m.error_pct > 20.0,
             format!("error {:.2} %: where the program's plate is right, position control holds the force", m.error_pct),
         ),
-        None => Verdict::Differs("no stroke".into()),
+        None => Verdict::not_measured("no stroke"),
     }
 }
 
