@@ -9,11 +9,12 @@ use numpy::{Complex64, PyArray1, PyArray2};
 use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyComplex, PyDict};
+use pyo3::types::{PyComplex, PyDict, PyTuple};
 
 use crate::conv;
 use crate::errors::{self, IntoPy};
 use crate::metrics;
+use crate::pickle;
 
 /// Seconds to integer nanoseconds (rounded), refusing what does not fit.
 pub(crate) fn ns(py: Python<'_>, block: &str, field: &str, seconds: f64) -> PyResult<u64> {
@@ -43,8 +44,8 @@ impl PyTfPlant {
     }
 
     #[staticmethod]
-    fn seed1() -> Self {
-        Self { inner: TfPlant::seed1() }
+    fn riko106() -> Self {
+        Self { inner: TfPlant::riko106() }
     }
 
     fn step(&mut self, u: f64) -> f64 {
@@ -114,21 +115,22 @@ impl PyTfPlant {
     /// Pickles as `TfPlant(num, den, period)` (for sweeps on a Dask cluster):
     /// the transfer function and period; the copy starts at rest, as every
     /// sweep run does.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
         let this = slf.borrow();
         let tf = this.inner.tf();
-        // Lists, not arrays: a pickled array may come back as an unaligned
-        // view into a message buffer (protocol 5), which `floats` refuses.
-        let args = (tf.num, tf.den, this.period());
-        Ok((slf.get_type().into_any(), args.into_bound_py_any(py)?))
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("num", tf.num)?;
+        kwargs.set_item("den", tf.den)?;
+        kwargs.set_item("period", this.period())?;
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }
 
 /// Nemec & Zlajpah's joint parameters with the overrides of `params` (a dict of field
 /// names to numbers).
 fn joint_params(params: Option<&Bound<'_, PyDict>>) -> PyResult<JointParams> {
-    let mut p = JointParams::seed1();
+    let mut p = JointParams::riko106();
     if let Some(d) = params {
         for (k, v) in d.iter() {
             let key: String = k.extract()?;
@@ -179,8 +181,8 @@ fn params_dict<'py>(py: Python<'py>, p: &JointParams) -> PyResult<Bound<'py, PyD
 
 /// The parameters of Nemec & Zlajpah's joint model (the parameter table of §2.1).
 #[pyfunction]
-pub(crate) fn seed1_joint_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    params_dict(py, &JointParams::seed1())
+pub(crate) fn riko106_joint_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    params_dict(py, &JointParams::riko106())
 }
 
 /// Nemec & Zlajpah's continuous single joint (eq. 5–8) integrated at a fine step.
@@ -188,6 +190,8 @@ pub(crate) fn seed1_joint_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> 
 #[derive(Clone)]
 pub(crate) struct PyJointPlant {
     inner: JointPlant,
+    /// Made, reset to `(q, f_ext)`, or commanded or stepped since.
+    rest: pickle::Rest<(f64, f64)>,
 }
 
 #[pymethods]
@@ -209,22 +213,25 @@ impl PyJointPlant {
             step_ns: ns(py, "JointPlant", "step", step)?,
             position_loop,
         };
-        Ok(Self { inner: JointPlant::new(cfg).py_err(py)? })
+        Ok(Self { inner: JointPlant::new(cfg).py_err(py)?, rest: pickle::Rest::Made })
     }
 
     #[pyo3(signature = (q_ref, qdot_ref = 0.0))]
     fn command(&mut self, q_ref: f64, qdot_ref: f64) {
         self.inner.command(q_ref, qdot_ref);
+        self.rest = pickle::Rest::Moved;
     }
 
     #[pyo3(signature = (f_ext = 0.0))]
     fn step(&mut self, f_ext: f64) {
         self.inner.step(f_ext);
+        self.rest = pickle::Rest::Moved;
     }
 
     #[pyo3(signature = (q = 0.0, f_ext = 0.0))]
     fn reset(&mut self, q: f64, f_ext: f64) {
         self.inner.reset(q, f_ext);
+        self.rest = pickle::Rest::Reset((q, f_ext));
     }
 
     #[getter]
@@ -250,6 +257,36 @@ impl PyJointPlant {
 
     fn __repr__(&self) -> String {
         format!("JointPlant(position={}, velocity={})", self.inner.position(), self.inner.velocity())
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the plant's parameters, step and position loop, and, for a plant
+    /// `reset(q, f_ext)`, that reset, which `__setstate__` repeats. Only a
+    /// plant at rest pickles (made or reset, not commanded or stepped
+    /// since): the copy then runs as the original, bit for bit. A moved
+    /// plant's state has no setter, so it refuses rather than come back at
+    /// rest.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let state = this.rest.state("JointPlant", "reset()")?;
+        let cfg = this.inner.config();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("step", cfg.step_ns as f64 * 1e-9)?;
+        let position_loop = match cfg.position_loop {
+            PositionLoop::Analog => "analog",
+            PositionLoop::Sampled => "sampled",
+        };
+        kwargs.set_item("position_loop", position_loop)?;
+        kwargs.set_item("params", params_dict(py, &cfg.params)?)?;
+        pickle::by_keywords(slf.as_any(), &kwargs, state.into_bound_py_any(py)?)
+    }
+
+    /// Repeats the `reset(q, f_ext)` pickled by `__reduce__`.
+    fn __setstate__(&mut self, state: Option<(f64, f64)>) {
+        if let Some((q, f_ext)) = state {
+            self.reset(q, f_ext);
+        }
     }
 }
 
@@ -309,13 +346,31 @@ impl PySplitJoint {
             self.inner.plant_step_ns as f64 * 1e-9
         )
     }
+
+    /// Pickles (for sweeps on a Dask cluster) as the constructor called with
+    /// the joint parameters and timing of the Rust scenario plant; the
+    /// times go back to the same integer nanoseconds, so the copy's runs
+    /// are the original's, bit for bit.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let j = slf.borrow().inner;
+        let t = &j.link.timing;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("params", params_dict(py, &j.params)?)?;
+        kwargs.set_item("plant_step", j.plant_step_ns as f64 * 1e-9)?;
+        kwargs.set_item("main_period", t.main_period_ns as f64 * 1e-9)?;
+        kwargs.set_item("axis_period", t.axis_period_ns as f64 * 1e-9)?;
+        kwargs.set_item("exchange_delay", t.exchange_delay)?;
+        kwargs.set_item("antialias_pole", j.antialias_pole)?;
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
+    }
 }
 
 /// The plant argument of the scenarios: a `TfPlant`, a `SplitJoint` or
 /// `None` (Nemec & Zlajpah's printed `G(z)`).
 pub(crate) fn step_plant(plant: Option<&Bound<'_, PyAny>>) -> PyResult<StepPlant> {
     match plant {
-        None => Ok(StepPlant::Tf(TfPlant::seed1())),
+        None => Ok(StepPlant::Tf(TfPlant::riko106())),
         Some(p) => {
             if let Ok(tf) = p.cast::<PyTfPlant>() {
                 Ok(StepPlant::Tf(tf.borrow().inner.clone()))
@@ -446,7 +501,7 @@ impl PyForceLoop {
     #[new]
     #[pyo3(signature = (plant = None, *, stiffness = 350.0, xi = 0.997))]
     fn new(py: Python<'_>, plant: Option<PyRef<'_, PyTfPlant>>, stiffness: f64, xi: f64) -> PyResult<Self> {
-        let tf = plant.map_or_else(|| TfPlant::seed1().tf(), |p| p.inner.tf());
+        let tf = plant.map_or_else(|| TfPlant::riko106().tf(), |p| p.inner.tf());
         Ok(Self { inner: ForceLoop::new(tf, stiffness, xi).py_err(py)? })
     }
 
@@ -524,6 +579,20 @@ impl PyForceLoop {
 
     fn __repr__(&self) -> String {
         format!("ForceLoop(stiffness={}, xi={}, period={})", self.inner.k_se(), self.inner.xi(), self.period())
+    }
+
+    /// Pickles (for Dask workers, `copy.deepcopy`) as the constructor called
+    /// with the loop's plant `G(z)` (a `TfPlant`, itself pickled as its
+    /// constructor), `K_se` and `ξ`; the loop has no state, so the copy's
+    /// poles, loci and gains are the original's, bit for bit.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("plant", this.plant()?)?;
+        kwargs.set_item("stiffness", this.inner.k_se())?;
+        kwargs.set_item("xi", this.inner.xi())?;
+        pickle::by_keywords(slf.as_any(), &kwargs, py.None().into_bound(py))
     }
 }
 

@@ -30,6 +30,7 @@ __all__ = [
     "ForceController",
     "ForceLoop",
     "ForcectlError",
+    "IdentifyError",
     "IncrementalPi",
     "JointPlant",
     "LogError",
@@ -39,6 +40,7 @@ __all__ = [
     "OuterLaw",
     "PhaseMachine",
     "STEP_COLUMNS",
+    "SeriesError",
     "SplitJoint",
     "StateVariableFilter",
     "StiffnessEstimator",
@@ -52,10 +54,10 @@ __all__ = [
     "load_joint_params",
     "read_model",
     "read_log",
-    "seed1_joint_params",
-    "seed2_inner",
-    "seed2_outer",
-    "seed2_polishing",
+    "riko106_joint_params",
+    "ur3_inner",
+    "ur3_outer",
+    "ur3_polishing",
     "step_metrics_of",
     "step_response",
     "stiffness_change",
@@ -64,7 +66,7 @@ __all__ = [
 
 __version__: str
 
-#: The trace columns of a contact task (``seed2_*``'s ``columns``), in order.
+#: The trace columns of a contact task (``ur3_*``'s ``columns``), in order.
 TASK_COLUMNS: Tuple[str, ...]
 #: The trace columns of an adaptive run (``stiffness_change``'s ``columns``).
 ADAPTIVE_COLUMNS: Tuple[str, ...]
@@ -123,8 +125,23 @@ class ModelError(ForcectlError, ValueError):
     kind: Any
     file: Any
 
+class IdentifyError(ForcectlError, ValueError):
+    """The data cannot identify the force loop (``kind``: ``'too_short'``,
+    ``'no_excitation'``, ``'saturated'``, ``'no_contact'``, ``'bad_data'``,
+    ``'setting'``); the message says what to record instead."""
+
+    kind: Any
+
+class SeriesError(ForcectlError, ValueError):
+    """A log lacks what identification needs (``kind``: ``'missing_channel'``,
+    ``'not_joined'``, ``'missing_axis'``, ``'empty'``; ``topic``: the missing
+    channel); the message names the channel or field to record."""
+
+    kind: Any
+    topic: Any
+
 def load_joint_params(path: _PathLike) -> Dict[str, Any]:
-    """Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, e.g. ``models/seed1_joint.toml``).
+    """Reads a Nemec & Zlajpah 1994 joint parameter file (TOML, e.g. ``models/riko106_joint.toml``).
 
     Returns every value by its name (``force_gain`` rad/N, ``position_gain``
     1/s, ``environment_stiffness`` N/rad, ``period`` s, …) and under
@@ -197,6 +214,13 @@ class IncrementalPi:
     @property
     def saturation(self) -> List[str]:
         """Per axis: ``'none'``, ``'high'`` or ``'low'`` (which limit held the last output)."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Tuple[List[float], List[float]]]:
+        """Pickles as the constructor with the law's gain, zero and limits, and
+        its state ``(q_d(k-1), e(k-1))``: the copy steps as the original, bit
+        for bit (the saturation flags of the last step start clear)."""
+        ...
+    def __setstate__(self, state: Tuple[_ArrayLike, _ArrayLike]) -> None:
+        """Restores ``(q_d(k-1), e(k-1))`` with :meth:`reset`."""
 
 @final
 class OuterLaw:
@@ -268,6 +292,17 @@ class OuterLaw:
     def saturation(self) -> List[str]: ...
     @property
     def gains(self) -> Dict[str, _FloatArray]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the configuration in force. Only a
+        law at rest pickles (made or :meth:`reset`, not stepped or engaged
+        since); the copy then steps as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The law has stepped: its stored signals cannot be restored.
+        """
+        ...
 
 @final
 class LowPass:
@@ -294,6 +329,20 @@ class LowPass:
     @property
     def coefficients(self) -> Tuple[float, float]:
         """``(K, p)`` of ``y(k) = p y(k-1) + K (u(k) + u(k-1))``."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Optional[List[float]]]:
+        """Pickles as the constructor with the pole, period and channel count
+        it was made with, and the value of the last :meth:`reset`. Only a
+        filter at rest pickles (made or :meth:`reset`, not stepped since);
+        the copy then filters as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The filter has stepped: its last input has no setter.
+        """
+        ...
+    def __setstate__(self, state: Optional[_ArrayLike]) -> None:
+        """Repeats the pickled :meth:`reset`."""
 
 @final
 class StateVariableFilter:
@@ -321,6 +370,21 @@ class StateVariableFilter:
     @property
     def coefficients(self) -> Tuple[float, float]:
         """``(g, p)`` of ``y(k) = p y(k-1) + g (u(k) - u(k-1))``."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Optional[List[float]]]:
+        """Pickles as the constructor with the time constant, period and
+        channel count it was made with, and the value of the last
+        :meth:`reset`. Only a filter at rest pickles (made or :meth:`reset`,
+        not stepped since); the copy then differentiates as the original, bit
+        for bit.
+
+        Raises
+        ------
+        TypeError
+            The filter has stepped: its last input has no setter.
+        """
+        ...
+    def __setstate__(self, state: Optional[_ArrayLike]) -> None:
+        """Repeats the pickled :meth:`reset`."""
 
 @final
 class StiffnessEstimator:
@@ -396,6 +460,21 @@ class StiffnessEstimator:
     def update_count(self) -> List[int]: ...
     @property
     def has_data(self) -> List[bool]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Optional[bool]]:
+        """Pickles as the constructor with the estimator's configuration (its
+        period, filter, forgetting, bounds, initial values, excitation
+        threshold, ``min_updates``) and arming; a reset estimator is reset
+        again. Only an estimator at rest pickles (made or :meth:`reset`, not
+        stepped since); the copy then estimates as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The estimator has stepped: its filters and RLS state have no setter.
+        """
+        ...
+    def __setstate__(self, state: Optional[bool]) -> None:
+        """Repeats the pickled :meth:`reset`."""
 
 @final
 class AdaptiveGain:
@@ -422,6 +501,18 @@ class AdaptiveGain:
     def gain(self) -> _FloatArray: ...
     @property
     def saturated(self) -> List[bool]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the configuration (``K_0``, the
+        clamps, the initial gain). Only a gain at rest pickles (made or
+        :meth:`reset`, not stepped since); the copy then steps as the
+        original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The gain has stepped: its last gain and flags have no setter.
+        """
+        ...
 
 @final
 class ForceController:
@@ -556,6 +647,21 @@ class ForceController:
     @property
     def selection(self) -> List[int]:
         """FSEL per axis."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with what the controller was built from:
+        the law as given (pickled by its own rules: an :class:`IncrementalPi`
+        with its state, an :class:`OuterLaw` only at rest), the estimator and
+        gain (their configuration and arming) and the configuration the
+        controller was validated with. Only a controller that has not stepped
+        or engaged pickles; the copy then steps as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The controller has stepped or engaged (its conditioner, guard and
+            law have no setters), or was built from a stepped :class:`OuterLaw`.
+        """
+        ...
 
 @final
 class PhaseMachine:
@@ -644,6 +750,17 @@ class PhaseMachine:
     @property
     def depart_ticks(self) -> int:
         """Ticks a depart takes."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the machine's configuration. Only a
+        machine that has not stepped pickles (there is no reset); the copy
+        then steps as the original, bit for bit.
+
+        Raises
+        ------
+        TypeError
+            The machine has stepped: its phase and counters have no setter.
+        """
+        ...
 
 @final
 class LogWriter:
@@ -724,7 +841,7 @@ class TfPlant:
 
     def __new__(cls, num: npt.ArrayLike, den: npt.ArrayLike, period: float = 0.01) -> "TfPlant": ...
     @staticmethod
-    def seed1() -> "TfPlant":
+    def riko106() -> "TfPlant":
         """Nemec & Zlajpah's printed reduced ``G(z)`` at 10 ms (from ``q_d`` to the filtered position, rad/rad)."""
     def step(self, u: float) -> float:
         """One period: takes ``u(k)``, returns ``y(k)``."""
@@ -749,8 +866,8 @@ class TfPlant:
     def last_output(self) -> float: ...
     @property
     def strictly_proper(self) -> bool: ...
-    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]:
-        """Pickles as ``TfPlant(num, den, period)``; the copy starts at rest."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as ``TfPlant(num=..., den=..., period=...)``; the copy starts at rest."""
         ...
 
 @final
@@ -765,7 +882,7 @@ class JointPlant:
     position_loop : str
         ``'analog'`` or ``'sampled'`` (the axis CPU: each ``command`` is one tick).
     params : dict, optional
-        Overrides of :func:`seed1_joint_params` (``k_p``, ``k_ff``, …, ``n``).
+        Overrides of :func:`riko106_joint_params` (``k_p``, ``k_ff``, …, ``n``).
     """
 
     def __new__(cls, *, step: float = 1e-4, position_loop: str = "analog", params: Optional[Dict[str, float]] = None) -> "JointPlant": ...
@@ -783,6 +900,21 @@ class JointPlant:
         """``(q, ω, z)``: rad, motor rad/s, velocity-PI integrator V s."""
     @property
     def params(self) -> Dict[str, float]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], Optional[Tuple[float, float]]]:
+        """Pickles as the constructor with the plant's parameters, step and
+        position loop, and the last :meth:`reset` ``(q, f_ext)``, which the
+        copy repeats. Only a plant at rest pickles (made or :meth:`reset`, not
+        commanded or stepped since); the copy then runs as the original, bit
+        for bit.
+
+        Raises
+        ------
+        TypeError
+            The plant has been commanded or stepped: its state has no setter.
+        """
+        ...
+    def __setstate__(self, state: Optional[Tuple[float, float]]) -> None:
+        """Repeats the pickled :meth:`reset`."""
 
 @final
 class SplitJoint:
@@ -813,6 +945,10 @@ class SplitJoint:
     def params(self) -> Dict[str, float]: ...
     @property
     def main_period(self) -> float: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the joint parameters and timing
+        (for sweeps on a Dask cluster); the copy's runs are the original's, bit for bit."""
+        ...
 
 @final
 class ForceLoop:
@@ -852,8 +988,13 @@ class ForceLoop:
     def xi(self) -> float: ...
     @property
     def period(self) -> float: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[()], None]:
+        """Pickles as the constructor with the plant ``G(z)``, ``K_se`` and
+        ``ξ``; the loop has no state, so the copy's poles and gains are the
+        original's, bit for bit."""
+        ...
 
-def seed1_joint_params() -> Dict[str, float]:
+def riko106_joint_params() -> Dict[str, float]:
     """Nemec & Zlajpah's joint parameter table (read as documented in ``forcectl-sim``)."""
 
 def joint_loop_plant(
@@ -1014,8 +1155,25 @@ class ElasticArm:
     @property
     def motor_friction(self) -> _FloatArray:
         """``F_θ``, N m s/rad."""
+    def __reduce__(self) -> Tuple[Any, Tuple[()], List[List[float]]]:
+        """Pickles as the constructor with the model it was made from (the
+        URDF and parameter files by path, read again where the copy is
+        unpickled), the working pose, step and surface, and the state
+        ``(q, θ, q̇, θ̇)``, which the copy sets with :meth:`set_state`. Only an
+        arm whose clock reads 0 pickles (made or :meth:`rest_at`, then
+        :meth:`set_state`, but not stepped); the copy then steps as the
+        original, bit for bit.
 
-def seed2_inner(
+        Raises
+        ------
+        TypeError
+            The arm has stepped: its clock has no setter.
+        """
+        ...
+    def __setstate__(self, state: Sequence[_ArrayLike]) -> None:
+        """Restores ``(q, θ, q̇, θ̇)`` with :meth:`set_state`."""
+
+def ur3_inner(
     *,
     protocol: str = "quick",
     stroke: Optional[Tuple[float, float, float]] = None,
@@ -1025,18 +1183,18 @@ def seed2_inner(
     force_ref: Optional[float] = None,
     segments: Optional[int] = None,
 ) -> List[Dict[str, Any]]:
-    """Pérez-Ubeda et al. 2020 §6.1's runs (use :func:`forcectl.seed2.inner_loops`)."""
+    """Pérez-Ubeda et al. 2020 §6.1's runs (use :func:`forcectl.ur3.inner_loops`)."""
 
-def seed2_outer(
+def ur3_outer(
     *,
     protocol: str = "quick",
     stroke: Optional[Tuple[float, float, float]] = None,
     material: str = "polymer",
     force_ref: Optional[float] = None,
 ) -> List[Dict[str, Any]]:
-    """Pérez-Ubeda et al. 2020 §6.2's runs (use :func:`forcectl.seed2.outer_laws`)."""
+    """Pérez-Ubeda et al. 2020 §6.2's runs (use :func:`forcectl.ur3.outer_laws`)."""
 
-def seed2_polishing(
+def ur3_polishing(
     *,
     protocol: str = "quick",
     stroke: Optional[Tuple[float, float, float]] = None,
@@ -1045,7 +1203,7 @@ def seed2_polishing(
     height: Optional[float] = None,
     slope: Optional[float] = None,
 ) -> List[Dict[str, Any]]:
-    """Pérez-Ubeda et al. 2020 §6.3's runs (use :func:`forcectl.seed2.polishing`)."""
+    """Pérez-Ubeda et al. 2020 §6.3's runs (use :func:`forcectl.ur3.polishing`)."""
 
 def sweep_step(
     plant: Union[TfPlant, SplitJoint, None] = None,

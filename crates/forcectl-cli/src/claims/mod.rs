@@ -8,13 +8,13 @@
 //! from measured values, so that the tests (`can_fail`) can run the same
 //! function on a variant with the mechanism of the claim switched off and
 //! see the verdict change. Each paper has a module with its list of claims
-//! ([`seed1::CLAIMS`]: Nemec & Zlajpah 1994, [`seed2::CLAIMS`]:
+//! ([`nemec1994::CLAIMS`]: Nemec & Zlajpah 1994, [`perez_ubeda2020::CLAIMS`]:
 //! Pérez-Ubeda et al. 2020); [`registry`] chains the lists.
 
 #[cfg(test)]
 mod can_fail;
-pub(crate) mod seed1;
-pub(crate) mod seed2;
+pub(crate) mod nemec1994;
+pub(crate) mod perez_ubeda2020;
 
 use std::fmt::Write as _;
 use std::fs;
@@ -36,7 +36,7 @@ pub(crate) struct Claim {
 
 /// Every claim implemented, in the order of the table.
 pub(crate) fn registry() -> Vec<&'static Claim> {
-    seed1::CLAIMS.iter().chain(seed2::CLAIMS.iter()).collect()
+    nemec1994::CLAIMS.iter().chain(perez_ubeda2020::CLAIMS.iter()).collect()
 }
 
 /// The verdict of a row.
@@ -46,6 +46,10 @@ pub(crate) enum Verdict {
     Pass,
     /// Ours differs; the reason in one line.
     Differs(String),
+    /// The run the row judges gave no measurement (it faulted, or never
+    /// reached the part of the task the claim is about): not a comparison,
+    /// so neither PASS nor DIFFERS. The reason in one line.
+    NotMeasured(String),
 }
 
 impl Verdict {
@@ -54,12 +58,18 @@ impl Verdict {
         match self {
             Verdict::Pass => "PASS".into(),
             Verdict::Differs(why) => format!("DIFFERS: {why}"),
+            Verdict::NotMeasured(why) => format!("NOT MEASURED: {why}"),
         }
     }
 
     /// PASS if `ok`, else DIFFERS with `why`.
     pub(crate) fn check(ok: bool, why: impl Into<String>) -> Self {
         if ok { Verdict::Pass } else { Verdict::Differs(why.into()) }
+    }
+
+    /// The verdict of a run that measured nothing, with why.
+    pub(crate) fn not_measured(why: impl Into<String>) -> Self {
+        Verdict::NotMeasured(why.into())
     }
 }
 
@@ -98,12 +108,12 @@ impl Row {
 pub(crate) struct Context {
     dir: PathBuf,
     written: Vec<PathBuf>,
-    cache: seed1::Cache,
+    cache: nemec1994::Cache,
 }
 
 impl Context {
     pub(crate) fn new(dir: &Path) -> Self {
-        Self { dir: dir.to_path_buf(), written: Vec::new(), cache: seed1::Cache::default() }
+        Self { dir: dir.to_path_buf(), written: Vec::new(), cache: nemec1994::Cache::default() }
     }
 
     /// The path of `rel` in the output folder, its folder created.
@@ -188,10 +198,11 @@ pub(crate) fn table_text(rows: &[Row]) -> String {
     s
 }
 
-/// `PASS` and `DIFFERS` counts of `rows`.
-pub(crate) fn counts(rows: &[Row]) -> (usize, usize) {
+/// `PASS`, `DIFFERS` and `NOT MEASURED` counts of `rows`.
+pub(crate) fn counts(rows: &[Row]) -> (usize, usize, usize) {
     let pass = rows.iter().filter(|r| r.verdict == Verdict::Pass).count();
-    (pass, rows.len() - pass)
+    let unmeasured = rows.iter().filter(|r| matches!(r.verdict, Verdict::NotMeasured(_))).count();
+    (pass, rows.len() - pass - unmeasured, unmeasured)
 }
 
 /// The table as Markdown.
@@ -219,6 +230,7 @@ pub(crate) fn table_csv(rows: &[Row]) -> String {
         let (v, why) = match &r.verdict {
             Verdict::Pass => ("PASS", ""),
             Verdict::Differs(w) => ("DIFFERS", w.as_str()),
+            Verdict::NotMeasured(w) => ("NOT MEASURED", w.as_str()),
         };
         let _ = writeln!(
             s,

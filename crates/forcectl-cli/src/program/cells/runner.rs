@@ -7,7 +7,7 @@ use forcectl_sim::robot::split::Snapshot;
 use forcectl_sim::trace::Trace;
 use nalgebra::{Isometry3, SVector};
 
-use crate::program::interp::{CellSpec, Robot, RunConfig};
+use crate::program::{CellSpec, Robot, RunConfig};
 use crate::program::{ProgramError, RunError, Status, StepReport, TrackReport};
 
 /// Columns a recorded cell's trace starts with: `time_s` (the main tick's
@@ -66,7 +66,7 @@ pub enum CellRunError {
     Deburr(#[from] forcectl_sim::scenario::deburr::CellError),
     /// The polishing cell could not be built.
     #[error("{0}")]
-    Polish(#[from] forcectl_sim::scenario::seed2::Seed2Error),
+    Polish(#[from] forcectl_sim::scenario::ur3::Ur3Error),
     /// The design of the loop failed.
     #[error("{0}")]
     Design(#[from] DesignError),
