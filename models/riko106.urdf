@@ -19,7 +19,9 @@
   i-1 is Tx(a_(i-1)) Rx(alpha_(i-1)) Tz(d_i), as in models/ur3.urdf; `flange`
   is DH frame 6.
   Masses, centres of mass (link frame), inertias (uniform solid cylinders
-  about the centre of mass), limits: ASSUMED, PUMA-560-class.
+  about the centre of mass), limits: ASSUMED, PUMA-560-class, except joint 3's
+  lower limit, -60 deg (PUMA 560: -45 deg): the deburring task of models/
+  programs/deburring.rrl reaches -45.2 deg, and the RIKO 106 ran that task.
 -->
 <robot name="riko106">
   <link name="base_link"/>
@@ -63,7 +65,7 @@
     <child link="link_3"/>
     <origin xyz="0.45 0 0.14" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.7853981633974483" upper="3.9269908169872414" effort="150" velocity="2.5"/>
+    <limit lower="-1.0471975511965976" upper="3.9269908169872414" effort="150" velocity="2.5"/>
   </joint>
 
   <link name="link_3">

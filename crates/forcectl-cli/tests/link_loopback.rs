@@ -54,17 +54,18 @@ fn a_constant_force_hold_over_egm_matches_in_process() {
     hold("egm", 49640, false);
 }
 
-/// With the posture guard (the default) the deburring program stops with
-/// a named fault before joint 3 passes the −45° limit of
-/// `models/riko106.urdf` (an assumed, PUMA-like range), after slowing;
-/// the robot is never commanded beyond it.
+/// With a wider joint margin (slow within 20°, stop within 16° of a limit)
+/// the deburring program stops with a named fault before joint 3 comes
+/// within 16° of its −60° limit (it would reach −45.15° unguarded), after
+/// slowing: the robot is never commanded into the margin.
 #[test]
-fn deburring_stops_before_joint_3s_assumed_limit() {
-    let (ok, out, emu) = link_common::pair("egm", 49680, false, &["--cycles", "2500"], &["--max-cycles", "2400"]);
+fn deburring_stops_before_a_wide_joint_margin() {
+    let drive = ["--max-cycles", "2400", "--joint-margins", "20,16"];
+    let (ok, out, emu) = link_common::pair("egm", 49680, false, &["--cycles", "2500"], &drive);
     eprintln!("{out}\n{emu}");
     assert!(!ok);
     let position = number(&out, "stopped: joint limit: joint 3 would go to ");
     assert!((-45.0..=-43.0).contains(&position), "{out}");
     assert!(number(&out, "slowed near a joint limit or a singular pose ") >= 1.0, "{out}");
-    assert!(number(&out, "closest to a joint limit joint 3 at ") >= 2.0, "{out}");
+    assert!(number(&out, "closest to a joint limit joint 3 at ") >= 16.0, "{out}");
 }

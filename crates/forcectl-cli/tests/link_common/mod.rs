@@ -95,14 +95,12 @@ pub fn number(out: &str, key: &str) -> f64 {
     rest[..end].parse().unwrap_or_else(|_| panic!("'{key}' not followed by a number in:\n{out}"))
 }
 
-/// The whole deburring program, answers checked.
-///
-/// Without the posture guard: the program's edge takes the RIKO 106's joint
-/// 3 past the −45° lower limit `models/riko106.urdf` assumes (to −45.15°
-/// late in the FTRACK), where the guard stops the run with `joint limit:
-/// joint 3` (`deburring_stops_before_joint_3s_assumed_limit`).
+/// The whole deburring program, answers checked, with the posture guard
+/// (the default): the program's closest approach to a limit is joint 3 at
+/// −45.15°, 14.85° from the −60° of `models/riko106.urdf`, outside the
+/// default 10° slow margin.
 pub fn run_pair(robot: &str, base: u16, sensor: bool) -> String {
-    let drive = ["--max-cycles", "2400", "--no-posture-guard"];
+    let drive = ["--max-cycles", "2400"];
     let (ok, out, emu_out) = pair(robot, base, sensor, &["--cycles", "2500"], &drive);
     eprintln!("{emu_out}");
     assert!(ok, "drive failed:\n{out}\nemulator:\n{emu_out}");
