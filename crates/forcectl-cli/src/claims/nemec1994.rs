@@ -857,10 +857,8 @@ pub(crate) const REVERSED_FSEL: &str = "FSEL 0 -1 0 0 2 3";
 /// channel 1 reversed the loop no longer holds 70 N (it pushes on a force
 /// of the wrong sign), with it as printed it does.
 pub(crate) fn judge_reversal(printed: Option<&Fig9>, reversed: Option<&Fig9>) -> Verdict {
-    Verdict::check(
-        judge_constant_force(printed) == Verdict::Pass && judge_constant_force(reversed) != Verdict::Pass,
-        "the reversed channel holds 70 N too",
-    )
+    let holds = |f: Option<&Fig9>| f.is_some_and(|f| f.metrics.band_outside <= CONSTANT_FORCE_BAND);
+    Verdict::check(holds(printed) && !holds(reversed), "the reversed channel holds 70 N too")
 }
 
 /// Fig. 8's program as printed.
@@ -923,13 +921,17 @@ pub(crate) fn judge_calibrated(true_mean: Option<f64>) -> Verdict {
     }
 }
 
-/// §4: "apply constant force 70 N": the measured normal force within ±3 N
-/// of 70 N outside the shape change (3 N: ours; the sensor's resolution is
+/// The band about 70 N the constant-force rows hold the measured normal
+/// force to outside the shape change, N (ours; the sensor's resolution is
 /// 0.5 N).
+const CONSTANT_FORCE_BAND: f64 = 3.0;
+
+/// §4: "apply constant force 70 N": the measured normal force within
+/// [`CONSTANT_FORCE_BAND`] of 70 N outside the shape change.
 pub(crate) fn judge_constant_force(f: Option<&Fig9>) -> Verdict {
     match f {
         Some(f) => Verdict::check(
-            f.metrics.band_outside <= 3.0,
+            f.metrics.band_outside <= CONSTANT_FORCE_BAND,
             format!("|F - 70| up to {:.1} N outside the shape change", f.metrics.band_outside),
         ),
         None => Verdict::not_measured("the run faulted or never crossed the bump"),
